@@ -26,8 +26,8 @@ MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6), (22, 8, 7)]  # nodes per muscle (x
 
 def make_tissue(mesh: tuple[int, int, int], backend: str) -> Tissue:
     """A tissue at this resolution, with the largest substep dividing the period that is stable."""
-    shape = {"mesh": dict(zip(("nodes_x", "nodes_y", "nodes_z"), mesh)), "integration": {"backend": backend}}
-    probe = Tissue(TissueParams.from_mapping({**shape, "integration": {"backend": backend, "max_substep": 1e-5}}))
+    shape = {"mesh": dict(zip(("nodes_x", "nodes_y", "nodes_z"), mesh)), "integration": {"kernel": backend}}
+    probe = Tissue(TissueParams.from_mapping({**shape, "integration": {"kernel": backend, "max_substep": 1e-5}}))
     substeps = math.ceil(PERIOD / (0.9 * probe.stable_substep))
     shape["integration"]["max_substep"] = PERIOD / substeps
     return Tissue(TissueParams.from_mapping(shape))

@@ -125,4 +125,4 @@
         damage_tolerance: 0.002      # m, knife depth into a muscle counted as damage
       integration:
         max_substep: 5.0e-4          # s, 2 substeps per 1 ms period (stable below 0.58 ms)
-        backend: numba               # or numpy (10x slower, reference)
+        kernel: numba                # or numpy (10x slower, reference)

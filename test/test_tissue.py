@@ -76,7 +76,7 @@ def test_config_file_holds_the_defaults() -> None:
         ({"material": 3.0}, "tissue.material"),
         ({"bogus": 1}, "tissue.bogus"),
         ({"mesh": {"nodes_x": 2.5}}, "tissue.mesh.nodes_x"),
-        ({"integration": {"backend": "cuda"}}, "tissue.integration.backend"),
+        ({"integration": {"kernel": "cuda"}}, "tissue.integration.kernel"),
         ({"attachment": {"point": [0.4, 0.28]}}, "tissue.attachment.point"),
         ({"geometry": {"x_max": 0.2}}, "tissue.geometry.x_max"),
         ({"geometry": {"outer_y_b": 0.21}}, "tissue.geometry.outer_y_b"),
@@ -232,7 +232,7 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 
 
 def _scripted_run(backend: str) -> Tissue:
-    tissue = Tissue(params(integration={"backend": backend}))
+    tissue = Tissue(params(integration={"kernel": backend}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])

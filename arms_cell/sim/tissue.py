@@ -101,7 +101,15 @@ TISSUE_SPECS: list[ParamSpec] = [
     ParamSpec(f"{PREFIX}.cutting.damage_tolerance", 0.002, "knife depth into a muscle counted as damage, m",
               0.0, 0.1),
     ParamSpec(f"{PREFIX}.integration.max_substep", 5.0e-4, "longest explicit substep h, s", 1e-6, 0.01),
-    ParamSpec(f"{PREFIX}.integration.backend", "numba", "stepping kernel", choices=("numba", "numpy")),
+    ParamSpec(f"{PREFIX}.integration.kernel", "numba", "lattice stepping kernel", choices=("numba", "numpy")),
+    ParamSpec(f"{PREFIX}.backend", "lattice", "what integrates the muscles: the project's mass-spring lattice"
+              " or PyBullet's Neo-Hookean FEM soft bodies", choices=("lattice", "pybullet")),
+    ParamSpec(f"{PREFIX}.pybullet.contact_radius", 1.0e-4, "half size of the rigid carrier of each node (nodes"
+              " rest this far above the table), m", 1e-6, 0.01),
+    ParamSpec(f"{PREFIX}.pybullet.contact_erp", 0.9, "PyBullet's contactERP for the world (carriers on the table;"
+              " at its default 0.2 they sink into it)", 0.01, 1.0),
+    ParamSpec(f"{PREFIX}.pybullet.settle_time", 0.5, "settling under gravity before t = 0 (stands in for"
+              " gravity_preload), s", 0.0, 10.0),
 ]
 _SPECS = {spec.name: spec for spec in TISSUE_SPECS}
 
@@ -214,7 +222,17 @@ class IntegrationParams(_Validated):
 
     _prefix: ClassVar[str] = f"{PREFIX}.integration"
     max_substep: float  # s
-    backend: str  # "numba" or "numpy"
+    kernel: str  # "numba" or "numpy"
+
+
+@dataclass(frozen=True)
+class BulletParams(_Validated):
+    """PyBullet soft-body backend only (arms_cell/sim/bullet_tissue.py)."""
+
+    _prefix: ClassVar[str] = f"{PREFIX}.pybullet"
+    contact_radius: float  # m
+    contact_erp: float  # PyBullet contactERP, 0-1
+    settle_time: float  # s
 
 
 @dataclass(frozen=True)
@@ -229,8 +247,10 @@ class TissueParams(_Validated):
     attachment: AttachmentParams
     cutting: CuttingParams
     integration: IntegrationParams
+    pybullet: BulletParams
     gravity: float  # m/s^2, along -z
     table_friction: float  # Coulomb mu
+    backend: str  # "lattice" or "pybullet"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -255,7 +275,7 @@ class TissueParams(_Validated):
         try:
             groups = {f.name: _GROUPS[f.name]._from_resolved(values) for f in fields(cls) if f.name in _GROUPS}
             return cls(**groups, gravity=values[f"{PREFIX}.gravity"],
-                       table_friction=values[f"{PREFIX}.table_friction"])
+                       table_friction=values[f"{PREFIX}.table_friction"], backend=values[f"{PREFIX}.backend"])
         except ConfigError as error:
             raise ConfigError(error.name, error.value, error.allowed, source) from None
 
@@ -273,7 +293,7 @@ class TissueParams(_Validated):
 _GROUPS: dict[str, Any] = {
     "geometry": GeometryParams, "mesh": MeshParams, "material": MaterialParams,
     "aponeurosis": AponeurosisParams, "attachment": AttachmentParams, "cutting": CuttingParams,
-    "integration": IntegrationParams,
+    "integration": IntegrationParams, "pybullet": BulletParams,
 }
 
 
@@ -323,6 +343,21 @@ class Lattice:
     node_mass: np.ndarray  # (N,) kg
 
 
+_OTHER_AXES = {0: (1, 2), 1: (0, 2), 2: (0, 1)}
+
+
+def cell_edges(grid: np.ndarray) -> list[np.ndarray]:
+    """Mean edge lengths (a_x, a_y, a_z) of every cell of a structured (nx, ny, nz, 3) grid, m."""
+    edge_length = [np.linalg.norm(grid[_part(axis_hi=(a,))] - grid[_part(axis_lo=(a,))], axis=-1) for a in range(3)]
+    return [_cell_mean(edge_length[a], _OTHER_AXES[a]) for a in range(3)]
+
+
+def lumped_masses(grid: np.ndarray, density: float) -> np.ndarray:
+    """(N,) node masses, kg: each node gets ρ a_x a_y a_z / 8 from each of its cells."""
+    cell = cell_edges(grid)
+    return _spread(density * cell[0] * cell[1] * cell[2] / 8.0, (0, 1, 2)).ravel()
+
+
 def build_lattice(grid: np.ndarray, young_modulus: float, density: float) -> Lattice:
     """Edge and face-diagonal springs of a structured (nx, ny, nz, 3) grid, calibrated to E (ν = 1/4).
 
@@ -330,9 +365,8 @@ def build_lattice(grid: np.ndarray, young_modulus: float, density: float) -> Lat
     ``tissue.mesh.nodes_<axis>`` when a cell is too long along that axis for positive edges.
     """
     index = np.arange(grid.shape[0] * grid.shape[1] * grid.shape[2]).reshape(grid.shape[:3])
-    others = {0: (1, 2), 1: (0, 2), 2: (0, 1)}
-    edge_length = [np.linalg.norm(grid[_part(axis_hi=(a,))] - grid[_part(axis_lo=(a,))], axis=-1) for a in range(3)]
-    cell = [_cell_mean(edge_length[a], others[a]) for a in range(3)]  # a_x, a_y, a_z per cell
+    others = _OTHER_AXES
+    cell = cell_edges(grid)
     volume = cell[0] * cell[1] * cell[2]
     mu = SHEAR_PER_YOUNG * young_modulus
     node_a, node_b, stiffness = [], [], []
@@ -356,8 +390,8 @@ def build_lattice(grid: np.ndarray, young_modulus: float, density: float) -> Lat
             node_a.append(index[lo].ravel())
             node_b.append(index[hi].ravel())
             stiffness.append(k_face.ravel())
-    node_mass = _spread(density * volume / 8.0, (0, 1, 2)).ravel()
-    return Lattice(np.concatenate(node_a), np.concatenate(node_b), np.concatenate(stiffness), node_mass)
+    return Lattice(np.concatenate(node_a), np.concatenate(node_b), np.concatenate(stiffness),
+                   lumped_masses(grid, density))
 
 
 def stiffness_matrix(x: np.ndarray, node_a: np.ndarray, node_b: np.ndarray,
@@ -409,54 +443,241 @@ def muscle_grids(geometry: GeometryParams, mesh: MeshParams) -> tuple[np.ndarray
 # --------------------------------------------------------------------------- the object
 
 
-class Tissue:
-    """Two muscles + aponeurosis, stepped explicitly, coupled to the pulling tool, cut by the knife.
+class TissueModel:
+    """What every tissue backend shares: the two muscles' nodes, the aponeurosis links, the
+    grip of the pulling tool, the knife, the event logs and the read-outs.
 
-    Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid).
-    Springs 0 … S−1 are the muscles', then come the L aponeurosis links.
+    Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid); link j
+    joins ``link_nodes[j, 0]`` on A's cutting face to ``link_nodes[j, 1]`` on B's. A backend
+    supplies the node masses and :meth:`step`; it keeps ``_x``/``_v`` current and writes each
+    link's axial force into ``_link_tension``, and the links it must stop applying are those
+    with ``_intact`` false.
     """
 
-    def __init__(self, params: TissueParams | None = None) -> None:
-        self.params = params if params is not None else TissueParams.default()
-        p = self.params
-        grid_a, grid_b = muscle_grids(p.geometry, p.mesh)
+    def __init__(self, params: TissueParams, grids: tuple[np.ndarray, np.ndarray], node_mass: np.ndarray) -> None:
+        self.params = params
+        p = params
+        grid_a, grid_b = grids
         shape = grid_a.shape[:3]
-        lattices = [build_lattice(g, p.material.young_modulus, p.material.density) for g in (grid_a, grid_b)]
-        n_a = lattices[0].node_mass.size
+        n_a = int(np.prod(shape))
         self._nominal = np.concatenate([grid_a.reshape(-1, 3), grid_b.reshape(-1, 3)])
-        self._mass = np.concatenate([lat.node_mass for lat in lattices])
+        self._mass = np.asarray(node_mass, dtype=float)
         self._index = {"A": np.arange(n_a).reshape(shape), "B": n_a + np.arange(n_a).reshape(shape)}
         self._fixed = np.zeros(self.n_nodes, dtype=bool)
         self._fixed[self._index["A"][:, 0, :].ravel()] = True
-        self._inv_mass = np.where(self._fixed, 0.0, 1.0 / self._mass)
         self._faces = {"A": (self._index["A"][:, -1, :], -1), "B": (self._index["B"][:, 0, :], +1)}
 
+        stride = (slice(None, None, p.aponeurosis.stride_x), slice(None, None, p.aponeurosis.stride_z))
+        self._link_nodes = np.stack([self._faces["A"][0][stride].ravel(), self._faces["B"][0][stride].ravel()],
+                                    axis=1).astype(np.int64)
+        area_per_link = _surface_area(self._nominal[self._faces["A"][0]]) / len(self._link_nodes)
+        self._break_force = p.aponeurosis.break_stress * area_per_link
+        self._link_stiffness = p.aponeurosis.stiffness_per_area * area_per_link  # N/m, each link
+        self._link_damping = p.aponeurosis.damping_per_area * area_per_link  # N s/m, each link
+        ends = self._nominal[self._link_nodes]
+        self._link_rest_length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+        self._intact = np.ones(self.n_links, dtype=np.bool_)
+        self._link_tension = np.zeros(self.n_links)
+        self._x = self._nominal.copy()
+        self._v = np.zeros_like(self._x)
+        self.time = 0.0
+        self._knife_previous: np.ndarray | None = None
+        self.damage = MuscleDamageDetector(p.cutting.damage_tolerance)
+        self.cut_events: list[CutEvent] = []
+        self.break_events: list[BreakEvent] = []
+
+    # ------------------------------------------------------------------ API
+
+    def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
+        """Advance by ``dt`` s; returns the force (N) the pulling tool exerts on the object.
+
+        ``tool_pos``/``tool_vel`` (m, m/s, world) are the pulling tool's at the start of the
+        period. Without ``tool_pos`` the object is free and the result is zero.
+        """
+        raise NotImplementedError
+
+    def world_stepped(self) -> None:
+        """Called by the scene after each PyBullet step (for backends that PyBullet integrates)."""
+
+    def attach(self, point: Any) -> np.ndarray:
+        """Grip the muscle-B nodes within ``attachment.radius`` of ``point`` (m); returns their indices.
+
+        Each gripped node i is tied to the tool point p by k_i (p + r_i − x_i) + c_i (v_p − v_i),
+        r_i its offset from ``point`` when gripped, with k_i, c_i the totals split in proportion to
+        the node masses (so the grip pulls its nodes as one rigid block).
+        """
+        point = np.asarray(point, dtype=float)
+        nodes_b = self._index["B"].ravel()
+        distance = np.linalg.norm(self._nominal[nodes_b] - point, axis=1)
+        gripped = nodes_b[distance <= self.params.attachment.radius]
+        if gripped.size == 0:
+            raise ConfigError(f"{PREFIX}.attachment.point", point.tolist(),
+                              f"within radius {self.params.attachment.radius} m of a muscle-B node "
+                              f"(nearest is {distance.min():.4g} m away)")
+        share = self._mass[gripped] / self._mass[gripped].sum()
+        self._attach_nodes = gripped.astype(np.int64)
+        self._attach_offset = np.ascontiguousarray(self._x[gripped] - point)
+        self._attach_stiffness = self.params.attachment.stiffness * share
+        self._attach_damping = self.params.attachment.damping * share
+        self._attach_weight = share
+        return self._attach_nodes.copy()
+
+    def cut(self, knife_tip: Any, passage: int = -1) -> np.ndarray:
+        """Apply the knife at ``knife_tip`` (m): cut links (swept from the previous tip), check damage.
+
+        Returns the indices of the links cut now; they stop acting at once. Each cut is
+        recorded in ``cut_events``; knife entries into a muscle in ``damage``.
+        """
+        tip = _vector3(knife_tip, "knife_tip")
+        start = tip if self._knife_previous is None else self._knife_previous
+        ends = self.link_endpoints()
+        cutting = self.params.cutting
+        hit = links_cut_along(start, tip, ends[:, 0], ends[:, 1], cutting.tolerance, cutting.edge_allowance) & self._intact
+        cut = np.flatnonzero(hit)
+        position = (float(tip[0]), float(tip[1]), float(tip[2]))
+        if cut.size:
+            self.cut_events.extend(CutEvent(self.time, int(i), position, passage) for i in cut)
+            self._sever(cut)
+        self.damage.update(self.time, tip, passage,
+                           {m: (self.face_positions(m), side) for m, (_, side) in self._faces.items()})
+        self._knife_previous = tip
+        return cut
+
+    def lift_knife(self) -> None:
+        """Forget the previous knife tip, so that the next cut() is not swept from it."""
+        self._knife_previous = None
+
+    # ------------------------------------------------------------------ read-outs
+
+    @property
+    def n_nodes(self) -> int:
+        return self._nominal.shape[0]
+
+    @property
+    def n_links(self) -> int:
+        return len(self._link_nodes)
+
+    @property
+    def n_intact(self) -> int:
+        return int(self._intact.sum())
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Node positions (N, 3), m (a copy)."""
+        return self._x.copy()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Node velocities (N, 3), m/s (a copy)."""
+        return self._v.copy()
+
+    @property
+    def nominal_positions(self) -> np.ndarray:
+        """Node positions at rest (N, 3), m (a copy)."""
+        return self._nominal.copy()
+
+    @property
+    def masses(self) -> np.ndarray:
+        """Node masses (N,), kg."""
+        return self._mass.copy()
+
+    @property
+    def fixed(self) -> np.ndarray:
+        """(N,) bool: the nodes held fixed (muscle A's outer face)."""
+        return self._fixed.copy()
+
+    def muscle_nodes(self, muscle: str) -> np.ndarray:
+        """Indices of muscle "A" or "B"'s nodes, shaped like its (nx, ny, nz) grid."""
+        return self._index[muscle].copy()
+
+    def face_positions(self, muscle: str) -> np.ndarray:
+        """Current positions of a muscle's cutting-face nodes, (nodes_x, nodes_z, 3), m."""
+        return self._x[self._faces[muscle][0]]
+
+    @property
+    def link_nodes(self) -> np.ndarray:
+        """(L, 2) node indices of each link: (node on A's face, node on B's face)."""
+        return self._link_nodes.copy()
+
+    def link_endpoints(self) -> np.ndarray:
+        """(L, 2, 3) positions of the two nodes of every link, m."""
+        return self._x[self._link_nodes]
+
+    @property
+    def intact(self) -> np.ndarray:
+        """(L,) bool: links neither cut nor broken."""
+        return self._intact.copy()
+
+    def intact_link_nodes(self) -> np.ndarray:
+        """(2 L_intact, 3) positions of the nodes of the intact links (the camera's raw input), m."""
+        return self.link_endpoints()[self._intact].reshape(-1, 3)
+
+    @property
+    def link_tension(self) -> np.ndarray:
+        """(L,) axial force of each link at the last (sub)step (N, > 0 stretched; 0 once severed)."""
+        return self._link_tension.copy()
+
+    @property
+    def link_break_force(self) -> float:
+        """Tension (N) beyond which a link breaks: break_stress × surface area per link."""
+        return self._break_force
+
+    @property
+    def attachment_nodes(self) -> np.ndarray:
+        """Indices of the gripped muscle-B nodes."""
+        return self._attach_nodes.copy()
+
+    def attachment_position(self) -> np.ndarray:
+        """Where the grip is now: Σ w_i (x_i − r_i), mass weights w_i (m; the attach point when gripped)."""
+        return self._attach_weight @ (self._x[self._attach_nodes] - self._attach_offset)
+
+    # ------------------------------------------------------------------ internals
+
+    def _sever(self, links: np.ndarray) -> None:
+        self._intact[links] = False
+        self._link_tension[links] = 0.0
+
+    def _break_overloaded_links(self) -> None:
+        over = np.flatnonzero(self._intact & (self._link_tension > self._break_force))
+        if over.size == 0:
+            return
+        self.break_events.extend(BreakEvent(self.time, int(i), float(self._link_tension[i])) for i in over)
+        self._sever(over)
+
+
+class Tissue(TissueModel):
+    """The default backend: both muscles as calibrated mass-spring lattices, stepped explicitly.
+
+    Springs 0 … S−1 are the muscles', then come the L aponeurosis links; the links'
+    ``_intact`` and ``_link_tension`` are views into the kernel's ``_active`` and ``_tension``.
+    """
+
+    def __init__(self, params: TissueParams | None = None) -> None:
+        p = params if params is not None else TissueParams.default()
+        grids = muscle_grids(p.geometry, p.mesh)
+        lattices = [build_lattice(g, p.material.young_modulus, p.material.density) for g in grids]
+        super().__init__(p, grids, np.concatenate([lat.node_mass for lat in lattices]))
+        n_a = lattices[0].node_mass.size
+        self._inv_mass = np.where(self._fixed, 0.0, 1.0 / self._mass)
         muscle_a = np.concatenate([lattices[0].node_a, lattices[1].node_a + n_a])
         muscle_b = np.concatenate([lattices[0].node_b, lattices[1].node_b + n_a])
         muscle_k = np.concatenate([lat.stiffness for lat in lattices])
         self.n_springs = muscle_k.size
-        stride = (slice(None, None, p.aponeurosis.stride_x), slice(None, None, p.aponeurosis.stride_z))
-        link_a = self._faces["A"][0][stride].ravel()
-        link_b = self._faces["B"][0][stride].ravel()
-        area_per_link = _surface_area(self._nominal[self._faces["A"][0]]) / link_a.size
-        self._break_force = p.aponeurosis.break_stress * area_per_link
-
-        self._spring_a = np.concatenate([muscle_a, link_a]).astype(np.int64)
-        self._spring_b = np.concatenate([muscle_b, link_b]).astype(np.int64)
-        self._stiffness = np.concatenate([muscle_k, np.full(link_a.size, p.aponeurosis.stiffness_per_area
-                                                            * area_per_link)])
+        links = self._link_nodes
+        self._spring_a = np.concatenate([muscle_a, links[:, 0]]).astype(np.int64)
+        self._spring_b = np.concatenate([muscle_b, links[:, 1]]).astype(np.int64)
+        self._stiffness = np.concatenate([muscle_k, np.full(self.n_links, self._link_stiffness)])
         self._damping = np.concatenate([p.material.stiffness_damping * muscle_k,
-                                        np.full(link_a.size, p.aponeurosis.damping_per_area * area_per_link)])
+                                        np.full(self.n_links, self._link_damping)])
         self._rest_length = np.concatenate([self._muscle_rest_lengths(muscle_a, muscle_b, muscle_k),
-                                            np.linalg.norm(self._nominal[link_b] - self._nominal[link_a], axis=1)])
+                                            self._link_rest_length])
         self._active = np.ones(self._stiffness.size, dtype=np.bool_)
         self._tension = np.zeros(self._stiffness.size)
+        self._intact = self._active[self.n_springs:]
+        self._link_tension = self._tension[self.n_springs:]
         self._force = np.zeros((self.n_nodes, 3))
         self._tool_force = np.zeros(3)
-        self._advance = _kernels.advance if p.integration.backend == "numba" else _kernels.advance_numpy
-        self.damage = MuscleDamageDetector(p.cutting.damage_tolerance)
-        self.cut_events: list[CutEvent] = []
-        self.break_events: list[BreakEvent] = []
+        self._advance = _kernels.advance if p.integration.kernel == "numba" else _kernels.advance_numpy
         self.reset()
         self.attach(p.attachment.point)
 
@@ -509,28 +730,10 @@ class Tissue:
     # ------------------------------------------------------------------ API
 
     def attach(self, point: Any) -> np.ndarray:
-        """Grip the muscle-B nodes within ``attachment.radius`` of ``point`` (m); returns their indices.
-
-        Each gripped node i is tied to the tool point p by k_i (p + r_i − x_i) + c_i (v_p − v_i),
-        r_i its offset from ``point`` at rest, with k_i, c_i the totals split in proportion to
-        the node masses (so the grip pulls its nodes as one rigid block).
-        """
-        point = np.asarray(point, dtype=float)
-        nodes_b = self._index["B"].ravel()
-        distance = np.linalg.norm(self._nominal[nodes_b] - point, axis=1)
-        gripped = nodes_b[distance <= self.params.attachment.radius]
-        if gripped.size == 0:
-            raise ConfigError(f"{PREFIX}.attachment.point", point.tolist(),
-                              f"within radius {self.params.attachment.radius} m of a muscle-B node "
-                              f"(nearest is {distance.min():.4g} m away)")
-        share = self._mass[gripped] / self._mass[gripped].sum()
-        self._attach_nodes = gripped.astype(np.int64)
-        self._attach_offset = np.ascontiguousarray(self._nominal[gripped] - point)
-        self._attach_stiffness = self.params.attachment.stiffness * share
-        self._attach_damping = self.params.attachment.damping * share
-        self._attach_weight = share
+        """As :meth:`TissueModel.attach`, refusing a grip too stiff for the explicit substep."""
+        gripped = super().attach(point)
         self._check_stability()
-        return self._attach_nodes.copy()
+        return gripped
 
     def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
         """Advance by ``dt`` s (in substeps ≤ max_substep); returns the force on the object (N).
@@ -559,141 +762,17 @@ class Tissue:
         self._break_overloaded_links()
         return self._tool_force.copy()
 
-    def cut(self, knife_tip: Any, passage: int = -1) -> np.ndarray:
-        """Apply the knife at ``knife_tip`` (m): cut links (swept from the previous tip), check damage.
-
-        Returns the indices of the links cut now; they stop acting at once. Each cut is
-        recorded in ``cut_events``; knife entries into a muscle in ``damage``.
-        """
-        tip = _vector3(knife_tip, "knife_tip")
-        start = tip if self._knife_previous is None else self._knife_previous
-        ends = self.link_endpoints()
-        cutting = self.params.cutting
-        hit = links_cut_along(start, tip, ends[:, 0], ends[:, 1], cutting.tolerance, cutting.edge_allowance) & self._intact
-        cut = np.flatnonzero(hit)
-        position = (float(tip[0]), float(tip[1]), float(tip[2]))
-        if cut.size:
-            self.cut_events.extend(CutEvent(self.time, int(i), position, passage) for i in cut)
-            self._sever(cut)
-        self.damage.update(self.time, tip, passage,
-                           {m: (self.face_positions(m), side) for m, (_, side) in self._faces.items()})
-        self._knife_previous = tip
-        return cut
-
-    def lift_knife(self) -> None:
-        """Forget the previous knife tip, so that the next cut() is not swept from it."""
-        self._knife_previous = None
-
     def reset(self) -> None:
         """Back to the nominal geometry at rest, all links intact, logs cleared, t = 0 (grip kept)."""
         self._x = self._nominal.copy()
         self._v = np.zeros_like(self._x)
-        self._intact = np.ones(self.n_links, dtype=bool)
         self._active[:] = True
         self._tension[:] = 0.0
         self.time = 0.0
-        self._knife_previous: np.ndarray | None = None
+        self._knife_previous = None
         self.cut_events.clear()
         self.break_events.clear()
         self.damage.reset()
-
-    # ------------------------------------------------------------------ read-outs
-
-    @property
-    def n_nodes(self) -> int:
-        return self._nominal.shape[0]
-
-    @property
-    def n_links(self) -> int:
-        return self._stiffness.size - self.n_springs
-
-    @property
-    def n_intact(self) -> int:
-        return int(self._intact.sum())
-
-    @property
-    def positions(self) -> np.ndarray:
-        """Node positions (N, 3), m (a copy)."""
-        return self._x.copy()
-
-    @property
-    def velocities(self) -> np.ndarray:
-        """Node velocities (N, 3), m/s (a copy)."""
-        return self._v.copy()
-
-    @property
-    def nominal_positions(self) -> np.ndarray:
-        """Node positions at rest (N, 3), m (a copy)."""
-        return self._nominal.copy()
-
-    @property
-    def masses(self) -> np.ndarray:
-        """Lumped node masses (N,), kg."""
-        return self._mass.copy()
-
-    @property
-    def fixed(self) -> np.ndarray:
-        """(N,) bool: the nodes held fixed (muscle A's outer face)."""
-        return self._fixed.copy()
-
-    def muscle_nodes(self, muscle: str) -> np.ndarray:
-        """Indices of muscle "A" or "B"'s nodes, shaped like its (nx, ny, nz) grid."""
-        return self._index[muscle].copy()
-
-    def face_positions(self, muscle: str) -> np.ndarray:
-        """Current positions of a muscle's cutting-face nodes, (nodes_x, nodes_z, 3), m."""
-        return self._x[self._faces[muscle][0]]
-
-    @property
-    def link_nodes(self) -> np.ndarray:
-        """(L, 2) node indices of each link: (node on A's face, node on B's face)."""
-        return np.stack([self._spring_a[self.n_springs:], self._spring_b[self.n_springs:]], axis=1)
-
-    def link_endpoints(self) -> np.ndarray:
-        """(L, 2, 3) positions of the two nodes of every link, m."""
-        return self._x[self.link_nodes]
-
-    @property
-    def intact(self) -> np.ndarray:
-        """(L,) bool: links neither cut nor broken."""
-        return self._intact.copy()
-
-    def intact_link_nodes(self) -> np.ndarray:
-        """(2 L_intact, 3) positions of the nodes of the intact links (the camera's raw input), m."""
-        return self.link_endpoints()[self._intact].reshape(-1, 3)
-
-    @property
-    def link_tension(self) -> np.ndarray:
-        """(L,) axial force of each link at the last substep (N, > 0 stretched; 0 once severed)."""
-        return self._tension[self.n_springs:].copy()
-
-    @property
-    def link_break_force(self) -> float:
-        """Tension (N) beyond which a link breaks: break_stress × surface area per link."""
-        return self._break_force
-
-    @property
-    def attachment_nodes(self) -> np.ndarray:
-        """Indices of the gripped muscle-B nodes."""
-        return self._attach_nodes.copy()
-
-    def attachment_position(self) -> np.ndarray:
-        """Where the grip is now: Σ w_i (x_i − r_i), mass weights w_i (m; the attach point at rest)."""
-        return self._attach_weight @ (self._x[self._attach_nodes] - self._attach_offset)
-
-    # ------------------------------------------------------------------ internals
-
-    def _sever(self, links: np.ndarray) -> None:
-        self._intact[links] = False
-        self._active[self.n_springs + links] = False
-        self._tension[self.n_springs + links] = 0.0
-
-    def _break_overloaded_links(self) -> None:
-        over = np.flatnonzero(self._intact & (self._tension[self.n_springs:] > self._break_force))
-        if over.size == 0:
-            return
-        self.break_events.extend(BreakEvent(self.time, int(i), float(self._tension[self.n_springs + i])) for i in over)
-        self._sever(over)
 
 
 def _surface_area(face: np.ndarray) -> float:
