@@ -83,6 +83,7 @@
       acquire_timeout: 1.0             # s
       start_delay: 0.3                 # s
     tissue:                            # arms_cell/sim/tissue.py
+      backend: lattice               # or pybullet: PyBullet's Neo-Hookean soft bodies (bullet_tissue.py, slow)
       gravity: 9.81                  # m/s^2, along -z
       table_friction: 0.3            # Coulomb mu between muscle and table
       geometry:                      # world frame, m
@@ -126,3 +127,7 @@
       integration:
         max_substep: 5.0e-4          # s, 2 substeps per 1 ms period (stable below 0.58 ms)
         kernel: numba                # or numpy (10x slower, reference)
+      pybullet:                      # backend pybullet only
+        contact_radius: 1.0e-4       # m, half size of each node's rigid carrier (rests this far above the table)
+        contact_erp: 0.9             # PyBullet contactERP (at 0.2 the carriers sink into the table)
+        settle_time: 0.5             # s under gravity before t = 0 (Neo-Hookean bodies cannot be preloaded)

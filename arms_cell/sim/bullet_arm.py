@@ -46,8 +46,9 @@ class TorqueGuard:
 class BulletArm:
     """A fixed-base LWR loaded from the same URDF as its pinocchio ``model``.
 
-    The default velocity motors are disabled (zero force) so joint torques act alone, and
-    PyBullet's default link damping is removed so the plant matches the model.
+    The default velocity motors are disabled (zero force) so joint torques act alone,
+    PyBullet's default link damping is removed so the plant matches the model, and the links
+    collide with nothing (the knife acts on the object through the cutting model only).
     """
 
     def __init__(self, client: BulletClient, name: str, model: ArmModel, q0: np.ndarray) -> None:
@@ -70,6 +71,7 @@ class BulletArm:
         self.tool_link = by_name[f"{model.tool_frame}_joint"]
         for link in [-1, *by_name.values()]:
             client.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+            client.setCollisionFilterGroupMask(self.body, link, 0, 0)
         client.setJointMotorControlArray(
             self.body, self.joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self.joints)
         )

@@ -1,15 +1,17 @@
 """The cell in PyBullet: two torque-controlled LWRs, the table, and the tissue coupled to them.
 
-PyBullet integrates the arms (and carries the table for viewers); the muscles and the
-aponeurosis are integrated by :class:`~arms_cell.sim.tissue.Tissue`, which PyBullet's
-deformable world could not do fast enough (see README). The coupling is explicit: each
-control period the pulling tool's position and velocity go to the tissue, whose grip force
-on the object comes back as the opposite force on the tool link (and as the measured wrench
-of the cell's force sensor). The knife has no collision; the cutting model is the
-interaction.
+PyBullet integrates the arms (and carries the table for viewers). The muscles and the
+aponeurosis are integrated by the backend ``tissue.backend`` names: the default
+:class:`~arms_cell.sim.tissue.Tissue` lattice, or PyBullet's own Neo-Hookean soft bodies
+(:class:`~arms_cell.sim.bullet_tissue.BulletTissue`, in the same world, 50-500× slower; see
+README). The coupling is explicit: each control period the pulling tool's position and
+velocity go to the tissue, whose grip force on the object comes back as the opposite force
+on the tool link (and as the measured wrench of the cell's force sensor). The arms collide
+with nothing; the cutting model is the knife's interaction with the object.
 
-One :meth:`Scene.step` = one control period: torques checked and clamped, tissue advanced,
-the tool force applied, PyBullet stepped, then the knife tested against every intact link.
+One :meth:`Scene.step` = one control period: torques checked and clamped, the tissue's
+forces for the period, the tool force applied, PyBullet stepped, the tissue read back, then
+the knife tested against every intact link.
 """
 
 from __future__ import annotations
@@ -22,11 +24,13 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.errors import ConfigError
 from arms_cell.model.arms import ARM_NAMES, load_arm
 from arms_cell.model.robot import ArmModel
 from arms_cell.params import ParamSpec
 from arms_cell.sim.bullet_arm import BulletArm
-from arms_cell.sim.tissue import Tissue, TissueParams
+from arms_cell.sim.bullet_tissue import BulletTissue
+from arms_cell.sim.tissue import Tissue, TissueModel, TissueParams
 from arms_cell.vision.truth import true_guide_line, xy_error_to_line
 
 SCENE_SPECS: list[ParamSpec] = [
@@ -59,17 +63,24 @@ class Scene:
         self.params = params
         self.dt = float(params["sim.control_period"])
         self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        soft = tissue_params.backend == "pybullet"
+        if soft:
+            if float(params["sim.gravity"]) != tissue_params.gravity:
+                raise ConfigError("tissue.gravity", tissue_params.gravity,
+                                  f"= sim.gravity = {params['sim.gravity']} with tissue.backend pybullet (one world)")
+            self.client.resetSimulation(pybullet.RESET_USE_DEFORMABLE_WORLD)
         self.client.setGravity(0.0, 0.0, -float(params["sim.gravity"]))
         self.client.setTimeStep(self.dt)
+        self._add_table(tissue_params.geometry.table_height)
+        self.tissue: TissueModel = (BulletTissue(tissue_params, self.dt, self.client, self.table) if soft
+                                    else Tissue(tissue_params))
         self.models: dict[str, ArmModel] = {arm: load_arm(arm, params) for arm in ARM_NAMES}
         self.arms = {
             arm: BulletArm(self.client, arm, model, np.asarray(params[f"{arm}.initial_posture"]))
             for arm, model in self.models.items()
         }
-        self.tissue = Tissue(tissue_params)
         self.link_rest_z = self.tissue.nominal_positions[self.tissue.link_nodes[:, 0], 2]
         self.valley = self.tissue.link_endpoints().mean(axis=1)
-        self._add_table(tissue_params.geometry.table_height)
         self.step_index = 0
         self.passage = 0
         self.wrench = np.zeros(6)  # what the pulling tool exerts on the object: [f; 0]
@@ -108,6 +119,7 @@ class Scene:
         force = self.tissue.step(self.dt, pull.tool_position, pull.tool_twist[:3])
         self.arms["pulling_arm"].apply_tool_force(-force, pull.tool_position)
         self.client.stepSimulation()
+        self.tissue.world_stepped()
         self.step_index += 1
         self.applied_torque = applied
         self.wrench = np.concatenate([force, np.zeros(3)])

@@ -355,7 +355,8 @@ def cell_edges(grid: np.ndarray) -> list[np.ndarray]:
 def lumped_masses(grid: np.ndarray, density: float) -> np.ndarray:
     """(N,) node masses, kg: each node gets ρ a_x a_y a_z / 8 from each of its cells."""
     cell = cell_edges(grid)
-    return _spread(density * cell[0] * cell[1] * cell[2] / 8.0, (0, 1, 2)).ravel()
+    volume = cell[0] * cell[1] * cell[2]
+    return _spread(density * volume / 8.0, (0, 1, 2)).ravel()
 
 
 def build_lattice(grid: np.ndarray, young_modulus: float, density: float) -> Lattice:
