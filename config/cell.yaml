@@ -130,4 +130,4 @@
       pybullet:                      # backend pybullet only
         contact_radius: 1.0e-4       # m, half size of each node's rigid carrier (rests this far above the table)
         contact_erp: 0.9             # PyBullet contactERP (at 0.2 the carriers sink into the table)
-        settle_time: 0.5             # s under gravity before t = 0 (Neo-Hookean bodies cannot be preloaded)
+        settle_time: 1.0             # s under gravity before t = 0 (Neo-Hookean bodies cannot be preloaded)

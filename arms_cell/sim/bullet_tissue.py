@@ -89,26 +89,55 @@ def load_soft_body(client: BulletClient, grid: np.ndarray, node_mass: float, you
     points, tetrahedra = grid_mesh(grid)
     with tempfile.TemporaryDirectory(prefix="arms_cell_mesh_") as folder:
         path = write_vtk(Path(folder) / "muscle.vtk", points, tetrahedra)
-        body = client.loadSoftBody(
-            str(path), mass=node_mass * len(points), useNeoHookean=1,
-            NeoHookeanMu=NEO_HOOKEAN_SHEAR * mu, NeoHookeanLambda=lam + NEO_HOOKEAN_BULK_SHIFT * mu,
-            NeoHookeanDamping=NEO_HOOKEAN_DAMPING * stiffness_damping, frictionCoeff=friction,
-            collisionMargin=margin, useSelfCollision=0, useFaceContact=0)
-    if body < 0:
-        raise ConfigError(f"{PREFIX}.backend", "pybullet", "a PyBullet world reset with RESET_USE_DEFORMABLE_WORLD")
-    return body
+        try:
+            return client.loadSoftBody(
+                str(path), mass=node_mass * len(points), useNeoHookean=1,
+                NeoHookeanMu=NEO_HOOKEAN_SHEAR * mu, NeoHookeanLambda=lam + NEO_HOOKEAN_BULK_SHIFT * mu,
+                NeoHookeanDamping=NEO_HOOKEAN_DAMPING * stiffness_damping, frictionCoeff=friction,
+                collisionMargin=margin, useSelfCollision=0, useFaceContact=0)
+        except pybullet.error as error:
+            raise ConfigError(f"{PREFIX}.backend", "pybullet",
+                              f"a PyBullet world reset with RESET_USE_DEFORMABLE_WORLD ({error})") from None
 
 
-def add_carrier(client: BulletClient, body: int, node: int, position: np.ndarray, mass: float,
-                half_size: float, friction: float) -> int:
-    """A rigid box carrier of ``mass`` (kg) anchored to ``node`` of soft ``body``; collides with the table only."""
-    shape = client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_size] * 3)
-    carrier = client.createMultiBody(mass, shape, -1, basePosition=np.asarray(position, dtype=float).tolist())
-    client.changeDynamics(carrier, -1, lateralFriction=friction, localInertiaDiagonal=[CARRIER_INERTIA] * 3,
-                          linearDamping=0.0, angularDamping=0.0)
-    client.setCollisionFilterGroupMask(carrier, -1, CARRIER_GROUP, TABLE_GROUP)
-    client.createSoftBodyAnchor(body, node, carrier, -1)
-    return carrier
+class CarriedSoftBody:
+    """One Neo-Hookean soft body of a structured grid whose free nodes ride rigid carriers.
+
+    ``node_mass`` (N,) kg is what each node weighs in all (soft node + carrier; see the module
+    doc); ``fixed`` (N,) nodes are anchored to the world and carry nothing.
+    """
+
+    def __init__(self, client: BulletClient, grid: np.ndarray, node_mass: np.ndarray, fixed: np.ndarray,
+                 young_modulus: float, stiffness_damping: float, friction: float, contact_radius: float) -> None:
+        self.client = client
+        points = grid.reshape(-1, 3)
+        self.free = np.flatnonzero(~fixed)
+        soft_mass = SOFT_NODE_SHARE * float(node_mass[self.free].min())
+        self.body = load_soft_body(client, grid, soft_mass, young_modulus, stiffness_damping, friction,
+                                   contact_radius)
+        for node in np.flatnonzero(fixed):
+            client.createSoftBodyAnchor(self.body, int(node), -1, -1)
+        shape = client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[contact_radius] * 3)
+        self.carriers = []
+        for node in self.free.tolist():
+            carrier = client.createMultiBody(float(node_mass[node]) - soft_mass, shape, -1,
+                                             basePosition=points[node].tolist())
+            client.changeDynamics(carrier, -1, lateralFriction=friction, localInertiaDiagonal=[CARRIER_INERTIA] * 3,
+                                  linearDamping=0.0, angularDamping=0.0)
+            client.setCollisionFilterGroupMask(carrier, -1, CARRIER_GROUP, TABLE_GROUP)
+            client.createSoftBodyAnchor(self.body, node, carrier, -1)
+            self.carriers.append(carrier)
+
+    def positions(self) -> np.ndarray:
+        """(N, 3) node positions, m (world)."""
+        mesh = self.client.getMeshData(self.body, -1, flags=pybullet.MESH_DATA_SIMULATION_MESH)[1]
+        return np.asarray(mesh, dtype=float)
+
+    def apply(self, force: np.ndarray, positions: np.ndarray) -> None:
+        """Apply (N, 3) node forces (N) for the next world step, through the carriers."""
+        apply = self.client.applyExternalForce
+        for node, carrier in zip(self.free.tolist(), self.carriers):
+            apply(carrier, -1, force[node].tolist(), positions[node].tolist(), pybullet.WORLD_FRAME)
 
 
 class BulletTissue(TissueModel):
@@ -133,18 +162,12 @@ class BulletTissue(TissueModel):
         client.setPhysicsEngineParameter(contactERP=p.pybullet.contact_erp)
         client.changeDynamics(table, -1, lateralFriction=1.0)
         client.setCollisionFilterGroupMask(table, -1, TABLE_GROUP, -1)
-        free = np.flatnonzero(~self._fixed)
-        soft_node_mass = SOFT_NODE_SHARE * float(self._mass[free].min())
-        self._bodies = [load_soft_body(client, grid, soft_node_mass, p.material.young_modulus,
-                                       p.material.stiffness_damping, p.table_friction, p.pybullet.contact_radius)
-                        for grid in grids]
-        self._offsets = np.cumsum([0] + [g[..., 0].size for g in grids])
-        for node in np.flatnonzero(self._fixed):
-            client.createSoftBodyAnchor(*self._body_and_local(int(node)), -1, -1)
-        self._carrier_nodes = free
-        self._carriers = [add_carrier(client, *self._body_and_local(int(node)), self._nominal[node],
-                                      float(self._mass[node]) - soft_node_mass, p.pybullet.contact_radius,
-                                      p.table_friction) for node in free]
+        self._muscles = [
+            CarriedSoftBody(client, grid, self._mass[nodes.ravel()], self._fixed[nodes.ravel()],
+                            p.material.young_modulus, p.material.stiffness_damping, p.table_friction,
+                            p.pybullet.contact_radius)
+            for grid, nodes in zip(grids, (self._index["A"], self._index["B"]))]
+        self._split = self._index["B"].min()
         if p.material.gravity_preload and p.gravity > 0.0:
             for _ in range(round(p.pybullet.settle_time / self._dt)):
                 self.step(self._dt)
@@ -156,14 +179,8 @@ class BulletTissue(TissueModel):
 
     # ------------------------------------------------------------------ construction
 
-    def _body_and_local(self, node: int) -> tuple[int, int]:
-        muscle = int(np.searchsorted(self._offsets, node, side="right") - 1)
-        return self._bodies[muscle], node - int(self._offsets[muscle])
-
     def _read_positions(self) -> np.ndarray:
-        parts = [self.client.getMeshData(body, -1, flags=pybullet.MESH_DATA_SIMULATION_MESH)[1]
-                 for body in self._bodies]
-        return np.concatenate([np.asarray(part, dtype=float) for part in parts])
+        return np.concatenate([muscle.positions() for muscle in self._muscles])
 
     # ------------------------------------------------------------------ API
 
@@ -196,9 +213,8 @@ class BulletTissue(TissueModel):
                     + self._attach_damping[:, None] * (velocity - v[nodes]))
             force[nodes] += grip
             tool_force = grip.sum(axis=0)
-        apply = self.client.applyExternalForce
-        for node, carrier in zip(self._carrier_nodes.tolist(), self._carriers):
-            apply(carrier, -1, force[node].tolist(), x[node].tolist(), pybullet.WORLD_FRAME)
+        for muscle, part in zip(self._muscles, (slice(None, self._split), slice(self._split, None))):
+            muscle.apply(force[part], x[part])
         if self._owns_world:
             self.client.stepSimulation()
             self.world_stepped()

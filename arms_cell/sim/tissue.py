@@ -108,7 +108,7 @@ TISSUE_SPECS: list[ParamSpec] = [
               " rest this far above the table), m", 1e-6, 0.01),
     ParamSpec(f"{PREFIX}.pybullet.contact_erp", 0.9, "PyBullet's contactERP for the world (carriers on the table;"
               " at its default 0.2 they sink into it)", 0.01, 1.0),
-    ParamSpec(f"{PREFIX}.pybullet.settle_time", 0.5, "settling under gravity before t = 0 (stands in for"
+    ParamSpec(f"{PREFIX}.pybullet.settle_time", 1.0, "settling under gravity before t = 0 (stands in for"
               " gravity_preload), s", 0.0, 10.0),
 ]
 _SPECS = {spec.name: spec for spec in TISSUE_SPECS}
@@ -599,6 +599,11 @@ class TissueModel:
     def link_nodes(self) -> np.ndarray:
         """(L, 2) node indices of each link: (node on A's face, node on B's face)."""
         return self._link_nodes.copy()
+
+    @property
+    def link_rest_length(self) -> np.ndarray:
+        """(L,) rest length of each link (the faces' gap), m."""
+        return self._link_rest_length.copy()
 
     def link_endpoints(self) -> np.ndarray:
         """(L, 2, 3) positions of the two nodes of every link, m."""
