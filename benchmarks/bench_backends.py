@@ -37,6 +37,7 @@ def main() -> None:
     parser.add_argument("--mesh", type=int, nargs=3, default=[13, 5, 4], metavar=("NX", "NY", "NZ"),
                         help="nodes per muscle (the lattice needs 13 5 4 or finer)")
     mesh = tuple(parser.parse_args().mesh)
+    Tissue(tissue_params(mesh)).step(1e-3)  # load the compiled numba kernel before timing
     rows = {}
     for name, build in (("lattice", lambda: Tissue(tissue_params(mesh))),
                         ("pybullet", lambda: BulletTissue(tissue_params(mesh))),

@@ -28,7 +28,7 @@ from rcl_interfaces.msg import ParameterType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
@@ -46,8 +46,10 @@ from arms_cell.params import ParamSpec
 
 REPO = Path(__file__).resolve().parents[1]
 BURST = 20_000  # JointState messages published as fast as a Python publisher can
-# The test's publishers keep every message, so any loss is the recorder's.
-PUBLISHER_QOS = QoSProfile(depth=BURST + 1000, reliability=ReliabilityPolicy.RELIABLE)
+# The test's publishers keep every message, so any loss is the recorder's; transient-local as
+# every publisher of the cell (arms_cell/nodes/qos.py), which the recorder asks for.
+PUBLISHER_QOS = QoSProfile(depth=BURST + 1000, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def _stamp(i: int) -> Time:

@@ -1,7 +1,8 @@
 """The recorder node: every message of the cell's topics into one rosbag2 bag (MCAP storage).
 
 Each topic is subscribed with ``raw=True`` (the callback gets the CDR bytes rosbag2 stores; no
-deserialization), reliable, volatile, keep-last ``recorder.qos_depth`` (deep, so messages queue
+deserialization), reliable, transient-local (the history of a publisher matched late is not
+lost), keep-last ``recorder.qos_depth`` (deep, so messages queue
 in DDS rather than being dropped while the writer is finishing a chunk).
 
 Time axis (the bag's log time, nanoseconds): for messages whose first field is a
@@ -97,7 +98,7 @@ class Recorder(Node):
                 self._writer.add_topic(name, _TYPES[name], OFFERED_QOS)
             qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values["recorder.qos_depth"],
                              reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.VOLATILE)
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
             for name, cls in classes.items():
                 self._subscribe(name, cls, qos)
             self.create_service(Trigger, STOP_SERVICE, self._on_stop)

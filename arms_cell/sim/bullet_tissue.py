@@ -45,6 +45,7 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.errors import ConfigError
+from arms_cell.sim._kernels import spring_forces_numpy
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
 from arms_cell.sim.tissue import (
     PREFIX,
@@ -52,7 +53,7 @@ from arms_cell.sim.tissue import (
     TissueDivergedError,
     TissueModel,
     TissueParams,
-    _vector3,
+    as_vector3,
     lumped_masses,
     muscle_grids,
 )
@@ -177,8 +178,6 @@ class BulletTissue(TissueModel):
             self.time = 0.0
         self.attach(p.attachment.point)
 
-    # ------------------------------------------------------------------ construction
-
     def _read_positions(self) -> np.ndarray:
         return np.concatenate([muscle.positions() for muscle in self._muscles])
 
@@ -193,21 +192,14 @@ class BulletTissue(TissueModel):
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and abs(dt - self._dt) <= 1e-12):
             raise ValueError(f"dt must be the world's time step {self._dt} s, got {dt!r}")
         x, v = self._x, self._v
-        force = -self.params.material.mass_damping * self._mass[:, None] * v
-        a, b = self._link_nodes[:, 0], self._link_nodes[:, 1]
-        d = x[b] - x[a]
-        length = np.linalg.norm(d, axis=1)
-        n = d / np.maximum(length, 1e-12)[:, None]
-        rate = np.einsum("ij,ij->i", v[b] - v[a], n)
-        tension = np.where(self._intact, self._link_stiffness * (length - self._link_rest_length)
-                           + self._link_damping * rate, 0.0)
-        self._link_tension[:] = tension
-        np.add.at(force, a, tension[:, None] * n)
-        np.add.at(force, b, -tension[:, None] * n)
+        force = np.empty_like(x)
+        spring_forces_numpy(x, v, self._link_nodes[:, 0], self._link_nodes[:, 1], self._link_stiffness,
+                            self._link_damping, self._link_rest_length, self._intact, force, self._link_tension)
+        force -= self.params.material.mass_damping * self._mass[:, None] * v
         tool_force = np.zeros(3)
         if tool_pos is not None:
-            position = _vector3(tool_pos, "tool_pos")
-            velocity = _vector3(tool_vel, "tool_vel") if tool_vel is not None else np.zeros(3)
+            position = as_vector3(tool_pos, "tool_pos")
+            velocity = as_vector3(tool_vel, "tool_vel") if tool_vel is not None else np.zeros(3)
             nodes = self._attach_nodes
             grip = (self._attach_stiffness[:, None] * (position + self._attach_offset - x[nodes])
                     + self._attach_damping[:, None] * (velocity - v[nodes]))

@@ -473,8 +473,9 @@ class TissueModel:
                                     axis=1).astype(np.int64)
         area_per_link = _surface_area(self._nominal[self._faces["A"][0]]) / len(self._link_nodes)
         self._break_force = p.aponeurosis.break_stress * area_per_link
-        self._link_stiffness = p.aponeurosis.stiffness_per_area * area_per_link  # N/m, each link
-        self._link_damping = p.aponeurosis.damping_per_area * area_per_link  # N s/m, each link
+        n_links = len(self._link_nodes)
+        self._link_stiffness = np.full(n_links, p.aponeurosis.stiffness_per_area * area_per_link)  # N/m
+        self._link_damping = np.full(n_links, p.aponeurosis.damping_per_area * area_per_link)  # N s/m
         ends = self._nominal[self._link_nodes]
         self._link_rest_length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
         self._intact = np.ones(self.n_links, dtype=np.bool_)
@@ -529,7 +530,7 @@ class TissueModel:
         Returns the indices of the links cut now; they stop acting at once. Each cut is
         recorded in ``cut_events``; knife entries into a muscle in ``damage``.
         """
-        tip = _vector3(knife_tip, "knife_tip")
+        tip = as_vector3(knife_tip, "knife_tip")
         start = tip if self._knife_previous is None else self._knife_previous
         ends = self.link_endpoints()
         cutting = self.params.cutting
@@ -672,9 +673,8 @@ class Tissue(TissueModel):
         links = self._link_nodes
         self._spring_a = np.concatenate([muscle_a, links[:, 0]]).astype(np.int64)
         self._spring_b = np.concatenate([muscle_b, links[:, 1]]).astype(np.int64)
-        self._stiffness = np.concatenate([muscle_k, np.full(self.n_links, self._link_stiffness)])
-        self._damping = np.concatenate([p.material.stiffness_damping * muscle_k,
-                                        np.full(self.n_links, self._link_damping)])
+        self._stiffness = np.concatenate([muscle_k, self._link_stiffness])
+        self._damping = np.concatenate([p.material.stiffness_damping * muscle_k, self._link_damping])
         self._rest_length = np.concatenate([self._muscle_rest_lengths(muscle_a, muscle_b, muscle_k),
                                             self._link_rest_length])
         self._active = np.ones(self._stiffness.size, dtype=np.bool_)
@@ -754,8 +754,8 @@ class Tissue(TissueModel):
             raise ValueError(f"dt must be a finite time > 0 s, got {dt!r}")
         n_sub = max(1, math.ceil(dt / self.params.integration.max_substep - 1e-9))
         coupled = tool_pos is not None
-        position = _vector3(tool_pos, "tool_pos") if coupled else np.zeros(3)
-        velocity = _vector3(tool_vel, "tool_vel") if coupled and tool_vel is not None else np.zeros(3)
+        position = as_vector3(tool_pos, "tool_pos") if coupled else np.zeros(3)
+        velocity = as_vector3(tool_vel, "tool_vel") if coupled and tool_vel is not None else np.zeros(3)
         p = self.params
         self._advance(self._x, self._v, self._mass, self._inv_mass, p.gravity, p.material.mass_damping,
                       self._spring_a, self._spring_b, self._stiffness, self._damping, self._rest_length,
@@ -788,7 +788,8 @@ def _surface_area(face: np.ndarray) -> float:
                         + np.linalg.norm(np.cross(p11 - p00, p01 - p00), axis=-1).sum()))
 
 
-def _vector3(value: Any, name: str) -> np.ndarray:
+def as_vector3(value: Any, name: str) -> np.ndarray:
+    """``value`` as 3 finite floats, or ValueError naming ``name``."""
     vector = np.asarray(value, dtype=float)
     if vector.shape != (3,) or not np.isfinite(vector).all():
         raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
