@@ -3,8 +3,8 @@
 PyBullet integrates the arms (and carries the table for viewers). The muscles and the
 aponeurosis are integrated by the backend ``tissue.backend`` names: the default
 :class:`~arms_cell.sim.tissue.Tissue` lattice, or PyBullet's own Neo-Hookean soft bodies
-(:class:`~arms_cell.sim.bullet_tissue.BulletTissue`, in the same world, 50-500× slower; see
-README). The coupling is explicit: each control period the pulling tool's position and
+(:class:`~arms_cell.sim.bullet_tissue.BulletTissue`, in the same world, about 500× slower;
+see README). The coupling is explicit: each control period the pulling tool's position and
 velocity go to the tissue, whose grip force on the object comes back as the opposite force
 on the tool link (and as the measured wrench of the cell's force sensor). The arms collide
 with nothing; the cutting model is the knife's interaction with the object.

@@ -1,5 +1,9 @@
 """The deformable object: two muscles joined by the aponeurosis (§II-B), as a mass-spring lattice.
 
+:class:`TissueModel` is what every backend shares (nodes, links, grip, knife, read-outs);
+:class:`Tissue` is the default backend described here, and
+:mod:`arms_cell.sim.bullet_tissue` the PyBullet soft-body one (``tissue.backend``).
+
 Geometry (world frame, m). Both muscles lie on the table (top at z_t = ``table_height``),
 ``height`` high, over x ∈ [x_min, x_max]. They meet along the curved cutting surface
 
@@ -44,6 +48,7 @@ breaks the bound.
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from itertools import product
@@ -444,7 +449,7 @@ def muscle_grids(geometry: GeometryParams, mesh: MeshParams) -> tuple[np.ndarray
 # --------------------------------------------------------------------------- the object
 
 
-class TissueModel:
+class TissueModel(ABC):
     """What every tissue backend shares: the two muscles' nodes, the aponeurosis links, the
     grip of the pulling tool, the knife, the event logs and the read-outs.
 
@@ -490,13 +495,13 @@ class TissueModel:
 
     # ------------------------------------------------------------------ API
 
+    @abstractmethod
     def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
         """Advance by ``dt`` s; returns the force (N) the pulling tool exerts on the object.
 
         ``tool_pos``/``tool_vel`` (m, m/s, world) are the pulling tool's at the start of the
         period. Without ``tool_pos`` the object is free and the result is zero.
         """
-        raise NotImplementedError
 
     def world_stepped(self) -> None:
         """Called by the scene after each PyBullet step (for backends that PyBullet integrates)."""
