@@ -87,7 +87,9 @@ def test_unknown_parameter_file(tmp_path) -> None:
 
 def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_path) -> None:
     domain = 91
-    config = edited_config(tmp_path, {"timeout: 10.0": "timeout: 4.0", "hold_time: 0.5": "hold_time: 0.3",
+    # The scripted exchange below takes about 3 s after the first state, plus the time the
+    # commands take to match on a loaded machine; the lockstep timeout must not end it first.
+    config = edited_config(tmp_path, {"timeout: 10.0": "timeout: 8.0", "hold_time: 0.5": "hold_time: 0.3",
                                     "wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]":
                                     "wait_for_nodes: [fault_probe]", "start_grace: 1.0": "start_grace: 0.5"})
     env = node_environment(domain)
@@ -131,7 +133,10 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
         assert len(states["cutting_arm"]) == 1, "a rejected command must not advance the sim"
         command("cutting_arm", [0.0] * 7)  # now a good one: the sim steps
         spin(1.5)
-        assert len(states["cutting_arm"]) == 2
+        if len(states["cutting_arm"]) != 2:
+            sim.kill()
+            pytest.fail(f"{len(states['cutting_arm'])} states after a good command; the sim said:\n"
+                        f"{sim.communicate()[0]}")
         sim.wait(timeout=30)  # nothing more comes: the safe stop, then exit 3
         output = sim.stdout.read()
     finally:

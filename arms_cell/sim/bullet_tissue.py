@@ -3,8 +3,8 @@
 Each muscle is a Neo-Hookean soft body in PyBullet's deformable world, loaded from the
 tetrahedral mesh of the same grid as the lattice (:mod:`arms_cell.sim.tet_mesh`), so node i
 is node i in both backends and everything above the tissue (camera, cutting, ground truth)
-is unchanged. PyBullet integrates the elasticity; what it cannot do directly goes by the
-routes measured in DESIGN.md and here:
+is unchanged. PyBullet integrates the elasticity; what it cannot do directly goes by these
+routes (each behaviour measured with pybullet 3.2.7):
 
 - Per-node forces: ``applyExternalForce`` on a soft-body node is ignored, so every free node
   is anchored to a small rigid *carrier* (a box of half size ``contact_radius``) and the
