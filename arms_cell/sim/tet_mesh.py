@@ -59,8 +59,7 @@ def face_triangles(tetrahedra: np.ndarray, on_face: np.ndarray) -> np.ndarray:
     """(F, 3) triangles of the tetrahedra whose three nodes all satisfy ``on_face`` (a node mask)."""
     triangles = np.concatenate([tetrahedra[:, [0, 1, 2]], tetrahedra[:, [0, 1, 3]],
                                 tetrahedra[:, [0, 2, 3]], tetrahedra[:, [1, 2, 3]]])
-    triangles = np.unique(np.sort(triangles[on_face[triangles].all(axis=1)], axis=1), axis=0)
-    return triangles
+    return np.unique(np.sort(triangles[on_face[triangles].all(axis=1)], axis=1), axis=0)
 
 
 def consistent_face_loads(points: np.ndarray, triangles: np.ndarray, traction: np.ndarray) -> np.ndarray:
