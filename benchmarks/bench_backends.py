@@ -49,7 +49,9 @@ def main() -> None:
         began = time.perf_counter()
         tissue = build()
         setup = time.perf_counter() - began
-        rows[name] = {"nodes": tissue.n_nodes, "setup_s": setup, **asdict(run_cutting_scenario(tissue))}
+        figures = run_cutting_scenario(tissue)
+        rows[name] = {"nodes": tissue.n_nodes, "setup_s": setup, **asdict(figures),
+                      "real_time_factor": figures.real_time_factor}
     print(f"mesh {mesh} per muscle; scenario: pull 100 N 0.4 s, cut the top links at 0.5 m/s, hold 0.2 s")
     names = list(rows)
     print(f"{'':24s}" + "".join(f"{n:>20s}" for n in names))

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pybullet
 import pytest
+from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.errors import ConfigError
 from arms_cell.sim.bullet_tissue import BulletTissue, CarriedSoftBody, deformable_world, load_soft_body
@@ -149,17 +150,11 @@ def test_bad_step_input_is_refused(coarse: BulletTissue) -> None:
 
 
 def test_a_world_that_is_not_deformable_is_refused() -> None:
-    client = pybullet_client_rigid()
+    client = BulletClient(connection_mode=pybullet.DIRECT)  # the ordinary rigid world
     grid = box_grid((2, 2, 2), np.array([0.02, 0.02, 0.02]))
     with pytest.raises(ConfigError, match="RESET_USE_DEFORMABLE_WORLD"):
         load_soft_body(client, grid, 1e-3, 5e4, 0.0, 0.3, 1e-4)
     client.disconnect()
-
-
-def pybullet_client_rigid():
-    from pybullet_utils.bullet_client import BulletClient
-
-    return BulletClient(connection_mode=pybullet.DIRECT)
 
 
 # ---------------------------------------------------------------- agreement with the lattice

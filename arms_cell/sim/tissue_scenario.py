@@ -20,8 +20,8 @@ from arms_cell.sim.tissue import TissueModel
 class ScenarioFigures:
     """What the scenario measured (SI units)."""
 
-    step_cost_s: float  # wall time per 1 ms period, the tissue's step (and world step) only
-    real_time_factor: float  # simulated / wall time
+    step_cost_s: float  # wall time per period, the tissue's step (and world step) only
+    dt: float  # s, the period
     guide_line_drift_m: float  # mean |Δy| of a top link's midpoint from t = 0 to its cut
     valley_opening_m: float  # mean (y_B − y_A − rest length) over the top links at the end
     grip_displacement_m: float  # y travel of the grip from t = 0 to the end
@@ -29,6 +29,11 @@ class ScenarioFigures:
     links_cut: int
     links_broken: int
     top_links: int
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over wall time."""
+        return self.dt / self.step_cost_s
 
 
 def run_cutting_scenario(tissue: TissueModel, dt: float = 1e-3, force_set: float = 100.0,
@@ -70,7 +75,7 @@ def run_cutting_scenario(tissue: TissueModel, dt: float = 1e-3, force_set: float
     opening = ends[:, 1, 1] - ends[:, 0, 1] - tissue.link_rest_length[order]
     steps_total = sum(steps for _, steps in phases)
     return ScenarioFigures(
-        step_cost_s=wall / steps_total, real_time_factor=steps_total * dt / wall,
+        step_cost_s=wall / steps_total, dt=dt,
         guide_line_drift_m=float(np.nanmean(drift_at_cut)) if np.isfinite(drift_at_cut).any() else float("nan"),
         valley_opening_m=float(opening.mean()), grip_displacement_m=float(tissue.attachment_position()[1] - start[1]),
         pulling_force_n=float(force[1]), links_cut=len(tissue.cut_events), links_broken=len(tissue.break_events),
