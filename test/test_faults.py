@@ -20,7 +20,7 @@ from std_msgs.msg import Header
 
 from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.nodes.convert import stamp_of_step
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 from cell_config import QUICK_MOVES, edited_config

@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from arms_cell.bag import BagWriter
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import R_INIT, PassageTrajectory
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.report import load_run
 from arms_cell.report.cli import main
 from arms_cell.report.data import PARAMS_KEY

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from arms_cell.nodes.topics import ALL_TOPICS
+from arms_cell.interfaces.topics import ALL_TOPICS
 from arms_cell.params import ParamSpec
 
 #: The metadata.yaml custom_data key holding the run's parameter file.

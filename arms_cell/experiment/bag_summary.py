@@ -18,7 +18,7 @@ import numpy as np
 from arms_cell.bag import BagError, read_bag
 from arms_cell.experiment.metrics import RunFigures, RunTotals, StepSample, make_summary
 from arms_cell.model.arms import load_arm
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.supervisor.segment_codec import TickDecoder
 
 NS_PER_S = 1_000_000_000

@@ -17,7 +17,7 @@ from std_msgs.msg import Float64MultiArray
 
 from arms_cell.errors import ArmsCellError
 from arms_cell.model.arms import load_arm
-from arms_cell.nodes.topics import SEGMENT, Topic
+from arms_cell.interfaces.topics import SEGMENT, Topic
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
 from arms_cell.timing import Decisions
 

@@ -16,7 +16,8 @@ from arms_cell.control.computed_torque import CUTTING_SPECS
 from arms_cell.control.impedance import PULLING_SPECS
 from arms_cell.control.tasks import CuttingArmTask, PullingArmTask
 from arms_cell.model.arms import ARM_SPECS, load_arm
-from arms_cell.nodes import convert, topics
+from arms_cell.interfaces import topics
+from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.qos import LOCKSTEP_QOS

@@ -8,7 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 
 

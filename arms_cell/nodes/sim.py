@@ -24,7 +24,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from arms_cell.errors import ArmsCellError
 from arms_cell.experiment.runner import RUN_SPECS
 from arms_cell.model.arms import ARM_NAMES, ARM_SPECS
-from arms_cell.nodes import convert, topics
+from arms_cell.interfaces import topics
+from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, publisher, run_node
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.qos import LOCKSTEP_QOS

@@ -12,11 +12,12 @@ from nav_msgs.msg import Path
 from std_msgs.msg import Float64MultiArray
 
 from arms_cell.model.arms import ARM_SPECS, load_arm
-from arms_cell.nodes import convert, topics
+from arms_cell.interfaces import topics
+from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, publisher, run_node
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from arms_cell.nodes.topics import GT_INTACT, GT_KNIFE, GT_STEP
+from arms_cell.interfaces.topics import GT_INTACT, GT_KNIFE, GT_STEP
 from arms_cell.sim.scene import SCENE_SPECS
 from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Phase, Supervisor, knife_reach
 from arms_cell.supervisor.segment_codec import LAYOUT_LABEL, encode

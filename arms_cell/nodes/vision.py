@@ -13,7 +13,8 @@ import numpy as np
 from sensor_msgs.msg import PointCloud2
 
 from arms_cell.model.arms import ARM_SPECS
-from arms_cell.nodes import convert, topics
+from arms_cell.interfaces import topics
+from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.qos import LOCKSTEP_QOS

@@ -34,7 +34,7 @@ from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.errors import ArmsCellError
 from arms_cell.experiment.bag_summary import summary_from_bag
 from arms_cell.experiment.runner import CELL_SPECS
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.params import read_parameter_file, resolve
 from arms_cell.resources import share_path
 from arms_cell.supervisor.passages import Phase

@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 
-from arms_cell.nodes import topics
+from arms_cell.interfaces import topics
 from arms_cell.report.data import Passage, Run
 
 DPI = 100

@@ -1,0 +1,115 @@
+"""Every parameter of the cell, in one typed tree, and how a run's values are put together.
+
+The specs declared in this package are the defaults; ``config/cell.yaml`` is generated from
+them (``make config``). A run's values are those defaults overlaid by each parameter file
+given (``--params-file``) and then by each ``--set name=value``: a layer changes only what it
+names. Every value is validated where it enters, and an error names the parameter, the value,
+what is allowed and the layer it came from.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from arms_cell.config.arms import PULLING_ARM_DEFAULTS, ArmParams
+from arms_cell.config.camera import CameraParams
+from arms_cell.config.control import CuttingControllerParams, PullingControllerParams
+from arms_cell.config.files import layered_values
+from arms_cell.config.recorder import RecorderParams
+from arms_cell.config.sim import LockstepParams, RunParams, SimParams
+from arms_cell.config.spec import ParamGroup, ParamSpec, nested
+from arms_cell.config.supervisor import SupervisorParams
+from arms_cell.config.tissue import TissueParams
+from arms_cell.errors import ConfigError
+
+ARM_NAMES = ("cutting_arm", "pulling_arm")
+
+
+@dataclass(frozen=True)
+class CellParams(ParamGroup):
+    """The whole cell's parameters; each field is one group of config/cell.yaml."""
+
+    cutting_arm: ArmParams = nested(ArmParams)
+    pulling_arm: ArmParams = nested(ArmParams, **PULLING_ARM_DEFAULTS)
+    run: RunParams = nested(RunParams)
+    sim: SimParams = nested(SimParams)
+    lockstep: LockstepParams = nested(LockstepParams)
+    camera: CameraParams = nested(CameraParams)
+    cutting_controller: CuttingControllerParams = nested(CuttingControllerParams)
+    pulling_controller: PullingControllerParams = nested(PullingControllerParams)
+    supervisor: SupervisorParams = nested(SupervisorParams)
+    tissue: TissueParams = nested(TissueParams)
+    recorder: RecorderParams = nested(RecorderParams)
+
+    def arm(self, name: str) -> ArmParams:
+        """The parameters of arm ``name`` ("cutting_arm" or "pulling_arm")."""
+        if name not in ARM_NAMES:
+            raise KeyError(name)
+        return getattr(self, name)
+
+    @property
+    def dt(self) -> float:
+        """The control period (s)."""
+        return self.sim.control_period
+
+    @property
+    def experiment(self) -> int:
+        """The paper's experiment these parameters run: 2 with the online correction, else 1."""
+        return 2 if self.cutting_controller.online_correction else 1
+
+
+#: Every parameter of the cell, in the order of config/cell.yaml.
+CELL_SPECS: list[ParamSpec] = CellParams.specs("")
+SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
+
+#: The groups each node declares (and validates) as ROS parameters.
+NODE_GROUPS: dict[str, tuple[str, ...]] = {
+    "sim": ("cutting_arm", "pulling_arm", "run", "sim", "lockstep", "camera", "tissue"),
+    "vision": ("cutting_arm", "sim", "camera"),
+    "cutting_controller": ("cutting_arm", "sim", "camera", "cutting_controller"),
+    "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "pulling_controller"),
+    "supervisor": ("cutting_arm", "sim", "camera", "supervisor"),
+    "recorder": ("recorder",),
+}
+
+
+def group_specs(groups: Iterable[str]) -> list[ParamSpec]:
+    """The specs of the named top-level groups, in the cell's order."""
+    wanted = tuple(groups)
+    unknown = set(wanted) - {spec.name.split(".")[0] for spec in CELL_SPECS}
+    if unknown:
+        raise KeyError(f"no parameter group {sorted(unknown)}")
+    return [spec for spec in CELL_SPECS if spec.name.split(".")[0] in wanted]
+
+
+def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = None) -> CellParams:
+    """The typed parameters from flat values (missing ones at their defaults).
+
+    ``origin`` says where each value was set (a file, ``--set``); an error names it.
+    """
+    origin = origin or {}
+    checked = {}
+    for name, value in values.items():
+        spec = SPECS_BY_NAME.get(name)
+        if spec is None:
+            raise ConfigError(name, value, "a known parameter name (see README, 'Parameters')", origin.get(name))
+        checked[name] = spec.validate(value, origin.get(name))
+    try:
+        return CellParams.from_values(checked)
+    except ConfigError as error:
+        raise ConfigError(error.name, error.value, error.allowed, origin.get(error.name, "the defaults")) from None
+
+
+def load_cell_params(files: Iterable[str | Path] = (), assignments: Iterable[str] = (),
+                     experiment: int | None = None, node_name: str = "cell") -> CellParams:
+    """The defaults, overlaid by each parameter file (its ``/**`` and ``node_name`` sections),
+    then by each ``name=value`` assignment; ``experiment`` 1 or 2 then sets the online
+    correction off or on (paper §IV)."""
+    values, origin = layered_values(files, assignments, node_name, SPECS_BY_NAME)
+    if experiment is not None:
+        values["cutting_controller.online_correction"] = experiment == 2
+        origin["cutting_controller.online_correction"] = f"--experiment {experiment}"
+    return cell_params(values, origin)

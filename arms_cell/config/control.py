@@ -1,0 +1,72 @@
+"""Parameters of the two arms' control laws (eqs. (15)-(20))."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from arms_cell.config.spec import ParamGroup, param
+from arms_cell.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class RedundancyParams(ParamGroup):
+    """Secondary task Z = -null_damping q_dot + null_stiffness (q_rest - q), projected by
+    P = I - J+ J (eq. (16)), and the regularisation of J+."""
+
+    null_damping: float = param(10.0, "null-space damping of the secondary task Z, 1/s", 0.0, 1e3)
+    null_stiffness: float = param(0.0, "null-space pull toward the initial posture, 1/s^2", 0.0, 1e4)
+    pinv_damping: float = param(1e-3, "damping of the pseudo-inverse J+ (in the units of J)", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class CuttingControllerParams(RedundancyParams):
+    """Cartesian computed torque (15)-(17) and the online visual correction (18)-(19)."""
+
+    kp_position: float = param(900.0, "K_p, translation, 1/s^2", 0.0, 1e6)
+    kd_position: float = param(60.0, "K_d, translation, 1/s", 0.0, 1e4)
+    kp_orientation: float = param(400.0, "K_p, rotation, 1/s^2", 0.0, 1e6)
+    kd_orientation: float = param(40.0, "K_d, rotation, 1/s", 0.0, 1e4)
+    online_correction: bool = param(True, "eqs. (18)-(19) on (experiment 2) or off (experiment 1)")
+    correction_time_constant: float = param(0.02, "low-pass filter of Delta y, s", 0.0, 10.0)
+    max_correction: float = param(0.05, "bound on |Delta y|, m", 0.0, 0.5)
+    correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x, m", 0.0, 0.2)
+
+    @property
+    def kp(self) -> np.ndarray:
+        """Diagonal K_p of eq. (15), [translation x3, rotation x3], 1/s^2."""
+        return np.repeat([self.kp_position, self.kp_orientation], 3)
+
+    @property
+    def kd(self) -> np.ndarray:
+        """Diagonal K_d of eq. (15), 1/s."""
+        return np.repeat([self.kd_position, self.kd_orientation], 3)
+
+
+@dataclass(frozen=True)
+class PullingControllerParams(RedundancyParams):
+    """Impedance control at a set force (20), with a travel stop along the pull."""
+
+    desired_force: float = param(100.0, "pulling force |h^d|, N", 0.0, 300.0)
+    force_direction: tuple[float, ...] = param([0.0, 1.0, 0.0], "pulling direction (world; normalised, non-zero)",
+                                               -1.0, 1.0, 3)
+    inertia: float = param(4.0, "desired inertia M (lambda = 1/M), kg", 0.01, 1e3)
+    damping: float = param(250.0, "desired damping D, N s/m", 0.0, 1e5)
+    stiffness: float = param(3000.0, "desired stiffness K across the pull, N/m", 0.0, 1e6)
+    force_gain: float = param(1.0, "k_f, force error gain (dimensionless)", 0.0, 100.0)
+    rotation_stiffness: float = param(200.0, "K for orientation, N m/rad", 0.0, 1e5)
+    rotation_damping: float = param(20.0, "D for orientation, N m s/rad", 0.0, 1e4)
+    rotation_inertia: float = param(0.2, "M for orientation, kg m^2", 1e-4, 1e3)
+    max_travel: float = param(0.12, "travel along the pull before the stop spring, m", 0.0, 1.0)
+    travel_stiffness: float = param(5000.0, "stop-spring stiffness beyond max_travel, N/m", 0.0, 1e6)
+
+    def check(self) -> None:
+        if float(np.linalg.norm(self.force_direction)) < 1e-9:
+            raise ConfigError("force_direction", list(self.force_direction), "a non-zero vector")
+
+    @property
+    def direction(self) -> np.ndarray:
+        """The unit pulling direction (world)."""
+        direction = np.asarray(self.force_direction, dtype=float)
+        return direction / np.linalg.norm(direction)

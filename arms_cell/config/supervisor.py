@@ -1,0 +1,25 @@
+"""Parameters of the passage supervisor (§III-A, Table II)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from arms_cell.config.spec import ParamGroup, param
+
+
+@dataclass(frozen=True)
+class SupervisorParams(ParamGroup):
+    """The passages: their depths and how the knife moves between and along them."""
+
+    depths: tuple[float, ...] = param([0.35, 0.33, 0.31, 0.29, 0.27], "passage depths z_k (Table II), m", 0.0, 1.0)
+    max_passages: int = param(7, "passages at most (the last depth repeats)", 1, 100)
+    cut_clearance: float = param(0.001, "knife runs this far below each depth, m", 0.0, 0.02)
+    table_clearance: float = param(0.0005, "knife never goes closer to the table top, m", 0.0, 0.02)
+    table_height: float = param(0.27, "table top z, m", 0.0, 1.0)
+    approach_height: float = param(0.38, "knife height between passages, m", 0.0, 1.0)
+    move_speed: float = param(0.15, "speed of approach/descent/retreat moves, m/s", 1e-3, 2.0)
+    min_move_duration: float = param(0.4, "shortest approach/descent/retreat move, s", 0.01, 10.0)
+    cut_speed: float = param(0.08, "mean knife speed along the curve while cutting, m/s", 1e-3, 1.0)
+    end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
+    acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
+    start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)
