@@ -1,21 +1,25 @@
 """``cell``: the launcher. Starts every node of the cell as its own process, watches them,
 shows progress, stops them, and writes the run's summary from its bag.
 
-    cell --experiment {1,2} --out DIR [--params-file FILE] [--domain N] [--timeout S]
+    cell --experiment {1,2} --out DIR [--params-file FILE ...] [--set NAME=VALUE ...]
+         [--domain N] [--timeout S]
 
-Each node runs as ``ros2 run arms_cell <node> --ros-args --params-file DIR/params.yaml``
-where a ros2 command line is installed, else as the same installed executable
-(``<prefix>/lib/arms_cell/<node>``). The recorder starts first and the sim last, so nothing
-published is missed. Output: DIR/params.yaml (the parameters every node got), DIR/bag/ (the
-rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json. Exit status: 0 when the muscles
-were separated, 1 when the run ended otherwise, 2 for a bad configuration (before any
-motion), 3 when a node died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM.
+The run's parameters are the package's defaults overlaid by each ``--params-file`` and then
+by each ``--set``; they are validated and checked (preflight) before any node starts, and
+written in full to DIR/params.yaml, which every node gets. Each node runs as ``ros2 run
+arms_cell <node> --ros-args --params-file DIR/params.yaml`` where a ros2 command line is
+installed, else as the same installed executable (``<prefix>/lib/arms_cell/<node>``). The
+recorder starts first and the sim last, so nothing published is missed. Output:
+DIR/params.yaml, DIR/bag/ (the rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json.
+Exit status (:class:`arms_cell.exit_codes.ExitCode`): 0 when the muscles were separated, 1
+when the run ended otherwise, 2 for a bad configuration (before any motion), 3 when a node
+died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
+import enum
 import os
 import shutil
 import signal
@@ -24,25 +28,33 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
-import yaml
-
+from arms_cell.cell.bag_summary import summary_from_bag
+from arms_cell.cell.cli import print_summary, write_summary
+from arms_cell.cell.preflight import check_cell
+from arms_cell.config.cell import CellParams
+from arms_cell.config.cli import add_parameter_arguments, parameters_of
+from arms_cell.config.files import write_parameter_file
 from arms_cell.errors import ArmsCellError
-from arms_cell.experiment.bag_summary import summary_from_bag
-from arms_cell.experiment.cli import print_summary, write_summary
-from arms_cell.experiment.runner import load_cell_parameters
-from arms_cell.params import WILDCARD_NODE
-from arms_cell.resources import PACKAGE_NAME, share_path
+from arms_cell.exit_codes import ExitCode
+from arms_cell.resources import PACKAGE_NAME
 
 #: Start order: the recorder first (it must hear everything), the sim last (it starts time).
 NODES = ["recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "sim"]
 STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
-EXIT_SEPARATED, EXIT_NOT_SEPARATED, EXIT_CONFIG, EXIT_NODE_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class Interrupted(Exception):
     """SIGINT or SIGTERM reached the launcher."""
+
+
+class RunEnd(enum.Enum):
+    """How the launcher's watch of a run ended."""
+
+    FINISHED = "finished"  #: the supervisor is done or failed, or run.max_sim_time was reached
+    WALL_TIMEOUT = "wall timeout"  #: --timeout seconds of wall time went by first
+    NODE_FAILED = "node failed"  #: a node ended on its own
 
 
 @dataclass
@@ -50,6 +62,11 @@ class NodeProcess:
     name: str
     process: subprocess.Popen
     log: Path
+    log_file: IO[str]
+
+    def close_log(self) -> None:
+        """Close the launcher's handle on the log (the process has ended)."""
+        self.log_file.close()
 
     def tail(self, lines: int = 15) -> str:
         try:
@@ -84,21 +101,16 @@ def node_command(name: str, params_file: Path) -> list[str]:
     return [str(executable), *ros_args]
 
 
-def node_parameters(source: Path, experiment: int, out: Path) -> Path:
-    """DIR/params.yaml: the user's file plus what this run sets (sim time, experiment, bag)."""
-    document = yaml.safe_load(source.read_text()) or {}
-    document = copy.deepcopy(document)
-    shared = document.setdefault(WILDCARD_NODE, {}).setdefault("ros__parameters", {})
-    shared["use_sim_time"] = True
-    shared.setdefault("cutting_controller", {})["online_correction"] = experiment == 2
+def node_parameters(params: CellParams, out: Path) -> Path:
+    """DIR/params.yaml: every parameter of the run, plus what the launcher sets (sim time, the
+    nodes the sim waits for, the bag), for every node."""
     path = out / "params.yaml"
-    lockstep = shared.setdefault("lockstep", {})
-    lockstep["wait_for_nodes"] = [name for name in NODES if name != "sim"]  # the recorder too
-    recorder = shared.setdefault("recorder", {})
-    recorder["output"] = str(out / "bag")
-    recorder["params_file"] = str(path)
-    path.write_text(yaml.safe_dump(document, sort_keys=False))
-    return path
+    values = params.values()
+    values["use_sim_time"] = True
+    values["lockstep.wait_for_nodes"] = [name for name in NODES if name != "sim"]  # the recorder too
+    values["recorder.output"] = str(out / "bag")
+    values["recorder.params_file"] = str(path)
+    return write_parameter_file(path, values, header=f"# Parameters of the cell run in {out} (every node).\n")
 
 
 def node_environment(domain: int | None) -> dict[str, str]:
@@ -126,7 +138,7 @@ class Launcher:
         handle = open(log, "w")
         process = subprocess.Popen(node_command(name, params_file), stdout=handle, stderr=subprocess.STDOUT,
                                    env=self.env, start_new_session=True)
-        node = NodeProcess(name, process, log)
+        node = NodeProcess(name, process, log, handle)
         self.processes.append(node)
         return node
 
@@ -149,24 +161,24 @@ class Launcher:
             except subprocess.TimeoutExpired:
                 os.killpg(node.process.pid, signal.SIGKILL)
                 node.process.wait()
+            node.close_log()
 
     # -- the run ------------------------------------------------------------------------------
     def run(self) -> int:
-        source = Path(self.args.params_file) if self.args.params_file else share_path("config", "cell.yaml")
         try:
-            params = load_cell_parameters(source, self.args.experiment)
+            params = parameters_of(self.args, self.args.experiment)
+            check_cell(params)
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
-            return EXIT_CONFIG
+            return ExitCode.BAD_CONFIGURATION
         (self.out / "logs").mkdir(parents=True, exist_ok=True)
         if (self.out / "bag").exists():
             shutil.rmtree(self.out / "bag")
-        params_file = node_parameters(source, self.args.experiment, self.out)
+        params_file = node_parameters(params, self.out)
         import rclpy
+        from rclpy.signals import SignalHandlerOptions
 
         from arms_cell.nodes.launch_monitor import Monitor
-
-        from rclpy.signals import SignalHandlerOptions
 
         rclpy.init(args=[], domain_id=self.args.domain, signal_handler_options=SignalHandlerOptions.NO)
         monitor = Monitor(self.progress)
@@ -176,31 +188,32 @@ class Launcher:
                 node = self.start(name, params_file)
                 if name == "recorder":
                     self.wait_ready(node, self.out / "bag" / ".ready")
-            code = self.watch(monitor, params)
+            end = self.watch(monitor, params)
         except Interrupted:
             print("\ncell: interrupted; stopping every node", file=sys.stderr)
             self.finish_recording(monitor, pause=True)
             self.stop()
-            return EXIT_INTERRUPTED
+            return ExitCode.INTERRUPTED
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
             self.stop()
-            return EXIT_NODE_FAILED
+            return ExitCode.NODE_FAILED
         finally:
             monitor.destroy_node()
             rclpy.shutdown()
-        wall = time.monotonic() - start
-        if code == EXIT_NODE_FAILED:
-            return code
-        summary = summary_from_bag(self.out / "bag", params, wall)
-        summary["params_file"] = str(source)
+        if end is RunEnd.NODE_FAILED:
+            return ExitCode.NODE_FAILED
+        summary = summary_from_bag(self.out / "bag", params, time.monotonic() - start)
+        summary["params_files"] = list(self.args.params_file)
+        summary["params_set"] = list(self.args.assignments)
         summary["graph"] = True
         # the sim's own figure: simulated time over wall time since its first step
         summary["stepping_real_time_factor"] = float(self.progress.rtf) if self.progress.rtf != "?" else None
         write_summary(summary, self.out)
         print_summary(summary)
         print(f"summary: {self.out / 'summary.json'}  bag: {self.out / 'bag'}")
-        return EXIT_SEPARATED if summary["separated"] else EXIT_NOT_SEPARATED
+        separated = summary["separated"] and end is RunEnd.FINISHED
+        return ExitCode.SEPARATED if separated else ExitCode.NOT_SEPARATED
 
     def wait_ready(self, node: NodeProcess, marker: Path, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
@@ -209,7 +222,8 @@ class Launcher:
                 raise ArmsCellError(f"{node.name} did not get ready (exit {node.process.poll()}):\n{node.tail()}")
             time.sleep(0.05)
 
-    def watch(self, monitor, params: dict[str, Any]) -> int:
+    def watch(self, monitor, params: CellParams) -> RunEnd:
+        """Show progress until the run ends; every node is stopped when this returns."""
         import rclpy
 
         max_wall = self.args.timeout
@@ -224,26 +238,26 @@ class Launcher:
                 self.await_safe_stop(params)
                 self.finish_recording(monitor, pause=False)
                 self.stop()
-                return EXIT_NODE_FAILED
-            if self.progress.phase in ("done", "failed") or float(self.progress.sim_time) >= params["run.max_sim_time"]:
+                return RunEnd.NODE_FAILED
+            if self.progress.phase in ("done", "failed") or float(self.progress.sim_time) >= params.run.max_sim_time:
                 print()
                 self.finish_recording(monitor, pause=True)
                 self.stop()
-                return EXIT_SEPARATED
+                return RunEnd.FINISHED
             if max_wall and time.monotonic() - start > max_wall:
                 print(f"\ncell: no end after {max_wall:.0f} s of wall time; stopping", file=sys.stderr)
                 self.finish_recording(monitor, pause=True)
                 self.stop()
-                return EXIT_NOT_SEPARATED
+                return RunEnd.WALL_TIMEOUT
 
-    def await_safe_stop(self, params: dict[str, Any]) -> None:
+    def await_safe_stop(self, params: CellParams) -> None:
         """Give the sim the time to notice the silence and hold the arms (then it exits)."""
         sim = next(n for n in self.processes if n.name == "sim")
         try:
-            sim.process.wait(timeout=params["lockstep.timeout"] + 10.0)
+            sim.process.wait(timeout=params.lockstep.timeout + 10.0)
         except subprocess.TimeoutExpired:
             return
-        if sim.process.returncode == 3:
+        if sim.process.returncode == ExitCode.NODE_FAILED:
             held = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
             print("cell: the sim stopped the arms safely:\n" + "\n".join(held), file=sys.stderr)
 
@@ -268,13 +282,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="cell", description=__doc__.splitlines()[0])
     parser.add_argument("--experiment", type=int, choices=(1, 2), default=2)
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--params-file", default=None)
+    add_parameter_arguments(parser)
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID for every node (0-101)")
     parser.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit of the run, s (0: none)")
     args = parser.parse_args(argv)
     if args.domain is not None and not 0 <= args.domain <= 101:
         print(f"cell: error: --domain {args.domain} is outside 0-101", file=sys.stderr)
-        return EXIT_CONFIG
+        return ExitCode.BAD_CONFIGURATION
 
     def interrupt(signum: int, frame: Any) -> None:
         raise Interrupted()

@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
+from arms_cell.cell.runner import InProcessCell, load_cell_parameters
 from arms_cell.resources import share_path
 
 

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
+from arms_cell.cell.runner import InProcessCell, load_cell_parameters
 from arms_cell.resources import share_path
 from arms_cell.sim.scene import Scene
 from arms_cell.sim.tissue import Tissue, TissueParams

@@ -34,7 +34,7 @@ def runs(tmp_path_factory) -> dict[str, tuple[subprocess.CompletedProcess, dict]
     config = edited_config(base, ONE_COARSE_PASSAGE)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     commands = {
-        "experiment": [sys.executable, "-m", "arms_cell.experiment.cli"],
+        "experiment": [sys.executable, "-m", "arms_cell.cell.cli"],
         "cell": ["cell", "--domain", str(DOMAIN)],
     }
     results = {}

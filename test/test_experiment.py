@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
+from arms_cell.cell.runner import InProcessCell, load_cell_parameters
 from arms_cell.resources import share_path
 
 CONFIG = share_path("config", "cell.yaml")
@@ -64,7 +64,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     params = tmp_path / "short.yaml"
     params.write_text(CONFIG.read_text().replace("max_sim_time: 90.0", "max_sim_time: 1.5"))
     result = subprocess.run(
-        [sys.executable, "-m", "arms_cell.experiment.cli", "--experiment", "1", "--out", str(tmp_path / "out"),
+        [sys.executable, "-m", "arms_cell.cell.cli", "--experiment", "1", "--out", str(tmp_path / "out"),
          "--params-file", str(params)],
         capture_output=True, text=True, timeout=120,
     )
@@ -80,7 +80,7 @@ def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     params = tmp_path / "bad.yaml"
     params.write_text(CONFIG.read_text().replace("desired_force: 100.0", "desired_force: -5.0"))
     result = subprocess.run(
-        [sys.executable, "-m", "arms_cell.experiment.cli", "--out", str(tmp_path / "o"), "--params-file", str(params)],
+        [sys.executable, "-m", "arms_cell.cell.cli", "--out", str(tmp_path / "o"), "--params-file", str(params)],
         capture_output=True, text=True, timeout=60,
     )
     assert result.returncode == 2

@@ -17,7 +17,7 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 
 from arms_cell.bag import read_bag, topic_counts
-from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
+from arms_cell.cell.runner import InProcessCell, load_cell_parameters
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, edited_config
 

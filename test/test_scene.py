@@ -6,7 +6,7 @@ import numpy as np
 import pybullet
 import pytest
 
-from arms_cell.experiment.runner import load_cell_parameters
+from arms_cell.cell.runner import load_cell_parameters
 from arms_cell.resources import share_path
 from arms_cell.sim.bullet_arm import CommandError
 from arms_cell.sim.scene import Scene

@@ -145,10 +145,24 @@ def nested(group: type[ParamGroup], **defaults: Any) -> Any:
 class ParamGroup:
     """Base of the typed parameter groups (frozen dataclasses of :func:`param` fields).
 
-    Subclasses may override :meth:`check` for rules that involve several fields.
+    Every construction validates: each field against its spec (an int given for a number
+    becomes a float, a list a tuple), then :meth:`check` for rules that involve several
+    fields. A bad value raises ConfigError naming the field (and, through
+    :meth:`from_values`, the full parameter name and the file).
     """
 
     __dataclass_fields__: ClassVar[dict[str, dataclasses.Field]]
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            if _SPEC in f.metadata:
+                value = f.metadata[_SPEC].with_name(f.name).validate(getattr(self, f.name))
+                object.__setattr__(self, f.name, tuple(value) if isinstance(value, list) else value)
+        self.check()
+
+    def check(self) -> None:
+        """Rules involving several fields; raise ConfigError with the field's name (relative
+        to the group: the prefix and the file are added by :meth:`from_values`)."""
 
     @classmethod
     def specs(cls, prefix: str, defaults: Mapping[str, Any] | None = None) -> list[ParamSpec]:
@@ -175,19 +189,15 @@ class ParamGroup:
         for f in dataclasses.fields(cls):  # type: ignore[arg-type]
             name = f"{prefix}.{f.name}" if prefix else f.name
             if _SPEC in f.metadata:
-                spec: ParamSpec = f.metadata[_SPEC].with_name(name, defaults.get(f.name, dataclasses.MISSING))
-                value = spec.validate(values[name], source) if name in values else spec.default
-                kwargs[f.name] = tuple(value) if isinstance(value, list) else value
+                kwargs[f.name] = values.get(name, defaults.get(f.name, f.metadata[_SPEC].default))
             elif _GROUP in f.metadata:
                 group, own = f.metadata[_GROUP]
                 kwargs[f.name] = group.from_values(values, name, source, {**own, **defaults.get(f.name, {})})
-        group_object = cls(**kwargs)
         try:
-            group_object.check()
+            return cls(**kwargs)
         except ConfigError as error:
             full = f"{prefix}.{error.name}" if prefix else error.name
             raise ConfigError(full, error.value, error.allowed, source) from None
-        return group_object
 
     def values(self, prefix: str = "") -> dict[str, Any]:
         """Flat ROS values ``{<prefix>.<field>: value}`` (lists as lists): from_values' inverse."""
@@ -200,7 +210,3 @@ class ParamGroup:
             else:
                 flat[name] = list(value) if isinstance(value, tuple) else value
         return flat
-
-    def check(self) -> None:
-        """Rules involving several fields; raise ConfigError with the field's name (relative
-        to the group: the prefix and the file are added by :meth:`from_values`)."""

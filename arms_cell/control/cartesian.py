@@ -14,8 +14,8 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
+from arms_cell.config.control import RedundancyParams
 from arms_cell.model.robot import ArmState
-from arms_cell.params import ParamSpec
 
 
 class CartesianTarget(Protocol):
@@ -58,29 +58,6 @@ def damped_pinv(jacobian: np.ndarray, damping: float) -> np.ndarray:
     return jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping**2 * np.eye(jacobian.shape[0]))
 
 
-@dataclass(frozen=True)
-class RedundancyGains:
-    """Secondary task Z = -null_damping q_dot + null_stiffness (q_rest - q), projected by P."""
-
-    null_damping: float  # 1/s
-    null_stiffness: float  # 1/s^2
-    pinv_damping: float  # regularisation of J+ (dimension of J)
-
-
-def redundancy_specs(prefix: str) -> list[ParamSpec]:
-    return [
-        ParamSpec(f"{prefix}.null_damping", 10.0, "null-space damping of the secondary task Z, 1/s", 0.0, 1e3),
-        ParamSpec(f"{prefix}.null_stiffness", 0.0, "null-space pull toward the initial posture, 1/s^2", 0.0, 1e4),
-        ParamSpec(f"{prefix}.pinv_damping", 1e-3, "damping of the pseudo-inverse J+", 0.0, 1.0),
-    ]
-
-
-def redundancy_gains(prefix: str, params: dict) -> RedundancyGains:
-    return RedundancyGains(
-        params[f"{prefix}.null_damping"], params[f"{prefix}.null_stiffness"], params[f"{prefix}.pinv_damping"]
-    )
-
-
 @dataclass
 class TorqueOutput:
     """A torque command and what happened on the way."""
@@ -95,7 +72,7 @@ def joint_torque(
     q: np.ndarray,
     v: np.ndarray,
     w_x: np.ndarray,
-    gains: RedundancyGains,
+    gains: RedundancyParams,
     q_rest: np.ndarray,
     effort_limit: np.ndarray,
     wrench: np.ndarray | None = None,

@@ -12,52 +12,14 @@ cut, so the line at the passage depth is not seen there, while just ahead it sti
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Callable
 
 import numpy as np
 
-from arms_cell.control.cartesian import (
-    CartesianTarget,
-    TorqueOutput,
-    joint_torque,
-    pose_error,
-    redundancy_gains,
-    redundancy_specs,
-    twist_error,
-)
+from arms_cell.config.control import CuttingControllerParams
+from arms_cell.control.cartesian import CartesianTarget, TorqueOutput, joint_torque, pose_error, twist_error
 from arms_cell.model.robot import ArmModel, ArmState
-from arms_cell.params import ParamSpec
-
-PREFIX = "cutting_controller"
-
-CUTTING_SPECS: list[ParamSpec] = [
-    ParamSpec(f"{PREFIX}.kp_position", 900.0, "K_p, translation, 1/s^2", 0.0, 1e6),
-    ParamSpec(f"{PREFIX}.kd_position", 60.0, "K_d, translation, 1/s", 0.0, 1e4),
-    ParamSpec(f"{PREFIX}.kp_orientation", 400.0, "K_p, rotation, 1/s^2", 0.0, 1e6),
-    ParamSpec(f"{PREFIX}.kd_orientation", 40.0, "K_d, rotation, 1/s", 0.0, 1e4),
-    ParamSpec(f"{PREFIX}.online_correction", True, "eqs. (18)-(19) on (experiment 2) or off (experiment 1)"),
-    ParamSpec(f"{PREFIX}.correction_time_constant", 0.02, "low-pass filter of Delta y, s", 0.0, 10.0),
-    ParamSpec(f"{PREFIX}.max_correction", 0.05, "bound on |Delta y|, m", 0.0, 0.5),
-    ParamSpec(f"{PREFIX}.correction_lookahead", 0.02, "Delta y is measured this far ahead of the knife in x, m", 0.0, 0.2),
-    *redundancy_specs(PREFIX),
-]
-
-
-@dataclass(frozen=True)
-class CartesianGains:
-    """Diagonal K_p (1/s^2) and K_d (1/s) of eq. (15), for translation and rotation."""
-
-    kp_position: float
-    kd_position: float
-    kp_orientation: float
-    kd_orientation: float
-
-    def kp(self) -> np.ndarray:
-        return np.repeat([self.kp_position, self.kp_orientation], 3)
-
-    def kd(self) -> np.ndarray:
-        return np.repeat([self.kd_position, self.kd_orientation], 3)
 
 
 class VisualCorrection:
@@ -95,18 +57,10 @@ def guide_y_at(guide_line: np.ndarray, x: float) -> float | None:
 class ComputedTorqueController:
     """Eqs. (15)-(17) for the cutting arm, with torque limits and the online correction."""
 
-    def __init__(self, model: ArmModel, params: dict, q_rest: np.ndarray) -> None:
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
-        self.gains = CartesianGains(
-            params[f"{PREFIX}.kp_position"], params[f"{PREFIX}.kd_position"],
-            params[f"{PREFIX}.kp_orientation"], params[f"{PREFIX}.kd_orientation"],
-        )
-        self.redundancy = redundancy_gains(PREFIX, params)
-        self.online_correction = bool(params[f"{PREFIX}.online_correction"])
-        self.correction = VisualCorrection(
-            params[f"{PREFIX}.correction_time_constant"], params[f"{PREFIX}.max_correction"]
-        )
-        self.lookahead = float(params[f"{PREFIX}.correction_lookahead"])
+        self.params = params
+        self.correction = VisualCorrection(params.correction_time_constant, params.max_correction)
         self.q_rest = np.asarray(q_rest, dtype=float)
         self.saturation_count = 0
 
@@ -121,10 +75,10 @@ class ComputedTorqueController:
     ) -> CartesianTarget:
         """Eq. (18): y*^d = y^d + Delta y, when the correction is on and the line covers the
         look-ahead point; ``direction`` is the sign of the knife's travel in x."""
-        if not self.online_correction:
+        if not self.params.online_correction:
             return target
         if guide_line is not None:
-            x_seen = float(state.position[0]) + direction * self.lookahead
+            x_seen = float(state.position[0]) + direction * self.params.correction_lookahead
             y_guide = guide_y_at(guide_line, x_seen)
             if y_guide is not None:
                 self.correction.update(y_guide, planned_y_at(x_seen), dt)
@@ -137,10 +91,10 @@ class ComputedTorqueController:
         state = state if state is not None else self.model.state(q, v)
         w_x = (
             np.concatenate([target.acceleration, target.alpha])
-            + self.gains.kd() * twist_error(target, state)
-            + self.gains.kp() * pose_error(target, state)
+            + self.params.kd * twist_error(target, state)
+            + self.params.kp * pose_error(target, state)
             - state.jdot_qdot
         )
-        out = joint_torque(state, q, v, w_x, self.redundancy, self.q_rest, self.model.limits.effort)
+        out = joint_torque(state, q, v, w_x, self.params, self.q_rest, self.model.limits.effort)
         self.saturation_count += int(out.saturated)
         return out

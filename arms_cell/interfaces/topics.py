@@ -32,7 +32,10 @@ GROUND_TRUTH = Topic("/sim/ground_truth", "std_msgs/msg/Float64MultiArray", "1 k
                      "per period: step, knife-to-true-valley error (m, NaN off the object), links intact, "
                      "pulling speed (m/s), damage events, links cut, links broken, torque clamps (cut, pull), "
                      "max damage depth (m), knife tip xyz (m), pulling frame xyz (m), "
-                     "periods with a joint beyond its limit (cut, pull)")
+                     "periods with a joint beyond its limit (cut, pull) (layout: arms_cell.interfaces.ground_truth)")
+SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on event",
+                   "each link cut (link, passage, knife xyz), link broken (tension) and knife entry into a "
+                   "muscle (passage, depth), one status per event, stamped with the state after it")
 SIM_STATUS = Topic("/sim/status", "diagnostic_msgs/msg/DiagnosticArray", "10 Hz",
                    "links, damage, clamps, real-time factor, lockstep waits")
 GUIDE_LINE = Topic("/vision/guide_line", "nav_msgs/msg/Path", "camera rate",
@@ -51,16 +54,12 @@ SUPERVISOR_STATE = Topic("/supervisor/state", "diagnostic_msgs/msg/DiagnosticArr
                          "phase, passage, depth, links intact, failure reason")
 
 ALL_TOPICS = [CLOCK, CUTTING_JOINTS, PULLING_JOINTS, KNIFE_POSE, GRIPPER_POSE, WRENCH, LINK_NODES,
-              LINK_MARKERS, GROUND_TRUTH, SIM_STATUS, GUIDE_LINE, CUTTING_COMMAND, PULLING_COMMAND,
+              LINK_MARKERS, GROUND_TRUTH, SIM_EVENTS, SIM_STATUS, GUIDE_LINE, CUTTING_COMMAND, PULLING_COMMAND,
               DESIRED_PATH, TRACKING_ERROR, SEGMENT, SUPERVISOR_STATE]
 
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state
 PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes
 
-#: Ground-truth vector layout (indices).
-(GT_STEP, GT_ERROR, GT_INTACT, GT_PULL_SPEED, GT_DAMAGE, GT_CUT, GT_BROKEN, GT_CLAMP_CUT, GT_CLAMP_PULL,
- GT_DAMAGE_DEPTH) = range(10)
-GT_KNIFE = slice(10, 13)
-GT_PULL_POSITION = slice(13, 16)
-GT_LIMIT_CUT, GT_LIMIT_PULL = 16, 17
+#: Message type (pkg/msg/Type) of every topic of the cell, by name.
+TOPIC_TYPES = {topic.name: topic.msg_type for topic in ALL_TOPICS}

@@ -8,24 +8,24 @@ import sys
 import numpy as np
 import pinocchio as pin
 
+from arms_cell.config.cell import ARM_NAMES
+from arms_cell.config.cli import add_parameter_arguments, parameters_of
 from arms_cell.errors import ArmsCellError
-from arms_cell.model.arms import ARM_NAMES, ARM_SPECS, load_arm
-from arms_cell.params import read_parameter_file, resolve
-from arms_cell.resources import share_path
+from arms_cell.exit_codes import ExitCode
+from arms_cell.model.arms import load_arm
 
 NODE_NAME = "model_check"
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=NODE_NAME, description=__doc__)
-    parser.add_argument("--params-file", default=None, help="ROS 2 parameter file (default config/cell.yaml)")
+    add_parameter_arguments(parser)
     args, _ros_args = parser.parse_known_args(argv)
-    path = args.params_file or str(share_path("config", "cell.yaml"))
     try:
-        params = resolve(ARM_SPECS, read_parameter_file(path, NODE_NAME), path, allow_unknown=True)
+        params = parameters_of(args, node_name=NODE_NAME)
         for arm in ARM_NAMES:
-            model = load_arm(arm, params)
-            q = np.asarray(params[f"{arm}.initial_posture"])
+            model = load_arm(params.arm(arm))
+            q = np.asarray(params.arm(arm).initial_posture)
             rotation, position = model.tool_pose(q)
             rpy = np.degrees(pin.rpy.matrixToRpy(rotation))
             print(f"{arm}: {model.urdf_path.name} tool '{model.tool_frame}'")
@@ -36,8 +36,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"{np.array2string(np.linalg.eigvalsh(model.mass_matrix(q)), precision=4)}")
     except ArmsCellError as exc:
         print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+        return ExitCode.BAD_CONFIGURATION
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

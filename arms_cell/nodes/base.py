@@ -4,24 +4,24 @@ from __future__ import annotations
 
 import importlib
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
+from arms_cell.cell.timing import Decisions
+from arms_cell.config.cell import CellParams
 from arms_cell.errors import ArmsCellError
-from arms_cell.model.arms import load_arm
+from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import SEGMENT, Topic
+from arms_cell.model.arms import load_arm
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
-from arms_cell.timing import Decisions
-
-EXIT_BAD_CONFIG = 2
 
 
 def message_class(msg_type: str) -> type:
@@ -37,33 +37,45 @@ def publisher(node: Node, topic: Topic, qos) -> rclpy.publisher.Publisher:
                                  event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
-def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None) -> None:
-    """rclpy.init, build the node, spin until Ctrl-C/shutdown; a bad configuration exits 2
-    with the message on stderr, a node that raises SystemExit(code) exits with that code."""
+@contextmanager
+def ros_initialised(args: list[str] | None) -> Iterator[None]:
+    """``rclpy.init`` for the body, ``rclpy.try_shutdown`` after it: the ``with
+    rclpy.init(args=args):`` of demo_nodes_py on rclpy releases whose init is no context
+    manager (Jazzy's 7.1)."""
     rclpy.init(args=args)
-    node = None
-    code = 0
     try:
-        node = factory()
-        rclpy.spin(node)
+        yield
+    finally:
+        rclpy.try_shutdown()
+
+
+def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None) -> None:
+    """Build the node and spin it until Ctrl-C or shutdown (demo_nodes_py's ``main()``).
+
+    A bad configuration exits 2 with the message on stderr; a node that raises
+    ``SystemExit(code)`` exits with that code.
+    """
+    code = ExitCode.OK
+    try:
+        with ros_initialised(args):
+            node = factory()
+            try:
+                rclpy.spin(node)
+            except RuntimeError:
+                if rclpy.ok():  # a real failure, not a publish racing the shutdown (rcl's context error)
+                    raise
+            finally:
+                close = getattr(node, "close", None)
+                if close is not None:
+                    close()
+                node.destroy_node()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
-        if rclpy.ok():  # a real failure, not a publish racing the shutdown
-            raise
     except SystemExit as exc:
         code = int(exc.code or 0)
     except ArmsCellError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
-        code = EXIT_BAD_CONFIG
-    finally:
-        if node is not None:
-            close = getattr(node, "close", None)
-            if close is not None:
-                close()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        code = ExitCode.BAD_CONFIGURATION
     sys.exit(code)
 
 
@@ -104,11 +116,11 @@ class DrainingNode(Node):
         raise NotImplementedError
 
 
-def follow_supervisor(node: DrainingNode, params: dict[str, Any], qos) -> Decisions:
+def follow_supervisor(node: DrainingNode, params: CellParams, qos) -> Decisions:
     """The supervisor's decisions as they arrive on /supervisor/segment, starting from the
     initial hold of the knife at its configured posture (what the supervisor starts from)."""
-    knife = load_arm("cutting_arm", params)
-    rotation, position = knife.tool_pose(np.asarray(params["cutting_arm.initial_posture"]))
+    knife = load_arm(params.cutting_arm)
+    rotation, position = knife.tool_pose(np.asarray(params.cutting_arm.initial_posture))
     decisions = Decisions(initial_tick(position, rotation))
     decode = TickDecoder()
 

@@ -12,34 +12,30 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
 
-from arms_cell.control.computed_torque import CUTTING_SPECS
-from arms_cell.control.impedance import PULLING_SPECS
-from arms_cell.control.tasks import CuttingArmTask, PullingArmTask
-from arms_cell.model.arms import ARM_SPECS, load_arm
+from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
+from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
-from arms_cell.nodes.parameters import declare_and_validate
+from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from arms_cell.sim.scene import SCENE_SPECS
 from arms_cell.supervisor.segment_codec import SupervisorTick
-from arms_cell.timing import GuideLineInbox, StepHistory, camera_schedule
-from arms_cell.vision.camera import CAMERA_SPECS
 
-RATE_SPEC = [s for s in CAMERA_SPECS if s.name in ("camera.rate_hz", "camera.latency")]
-PERIOD_SPEC = [s for s in SCENE_SPECS if s.name == "sim.control_period"]
+TRACKING_ERROR_PERIOD = 0.01  # s of sim time between tracking errors (100 Hz)
 
 
 class ArmControllerNode(DrainingNode):
     """Shared plumbing: parameters, the arm's model, the supervisor's ticks, pending states."""
 
-    def __init__(self, name: str, arm: str, specs: list) -> None:
+    def __init__(self, name: str, arm: str) -> None:
         super().__init__(name)
         self.arm = arm
-        self.params = declare_and_validate(self, ARM_SPECS + PERIOD_SPEC + specs)
-        self.dt = self.params["sim.control_period"]
-        self.model = load_arm(arm, self.params)
-        self.q_rest = np.asarray(self.params[f"{arm}.initial_posture"])
+        self.params = declare_cell_parameters(self)
+        self.dt = self.params.dt
+        self.model = load_arm(self.params.arm(arm))
+        self.q_rest = np.asarray(self.params.arm(arm).initial_posture)
         self.states: StepHistory[JointState] = StepHistory()
         self.next_step = 0
         command_topic = topics.CUTTING_COMMAND if arm == "cutting_arm" else topics.PULLING_COMMAND
@@ -49,7 +45,7 @@ class ArmControllerNode(DrainingNode):
         self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
 
     def on_state(self, msg: JointState) -> None:
-        self.states.add(convert.step_of_stamp(msg.header.stamp, self.dt), msg)
+        self.states.add(step_of_stamp(msg.header.stamp, self.dt), msg)
 
     def process(self) -> None:
         """Answer every pending state whose inputs have all arrived, in order."""
@@ -71,17 +67,17 @@ class ArmControllerNode(DrainingNode):
 
 class CuttingControllerNode(ArmControllerNode):
     def __init__(self) -> None:
-        super().__init__("cutting_controller", "cutting_arm", CUTTING_SPECS + RATE_SPEC)
-        self.task = CuttingArmTask(self.model, self.params, self.q_rest, self.dt)
+        super().__init__("cutting_controller", "cutting_arm")
+        self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest, self.dt)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.error_pub = publisher(self, topics.TRACKING_ERROR, LOCKSTEP_QOS)
         self.path_pub = publisher(self, topics.DESIRED_PATH, LOCKSTEP_QOS)
         self.shown_segment: tuple | None = None
-        self.error_every = max(1, int(round(0.01 / self.dt)))  # 100 Hz
+        self.error_every = max(1, int(round(TRACKING_ERROR_PERIOD / self.dt)))
         self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line, LOCKSTEP_QOS)
 
     def on_guide_line(self, msg: Path) -> None:
-        step = convert.step_of_stamp(msg.header.stamp, self.dt)
+        step = step_of_stamp(msg.header.stamp, self.dt)
         if not self.lines.add(step, convert.points_of_path(msg)):
             self.get_logger().warning(f"rejected guide line of step {step}: non-finite points; "
                                       "using none", throttle_duration_sec=1.0)
@@ -107,13 +103,13 @@ class CuttingControllerNode(ArmControllerNode):
 
 class PullingControllerNode(ArmControllerNode):
     def __init__(self) -> None:
-        super().__init__("pulling_controller", "pulling_arm", PULLING_SPECS)
-        self.task = PullingArmTask(self.model, self.params, self.q_rest)
+        super().__init__("pulling_controller", "pulling_arm")
+        self.task = PullingArmTask(self.model, self.params.pulling_controller, self.q_rest)
         self.wrenches: StepHistory[np.ndarray] = StepHistory()
         self.subscribe(WrenchStamped, topics.WRENCH.name, self.on_wrench, LOCKSTEP_QOS)
 
     def on_wrench(self, msg: WrenchStamped) -> None:
-        self.wrenches.add(convert.step_of_stamp(msg.header.stamp, self.dt), convert.wrench_of(msg))
+        self.wrenches.add(step_of_stamp(msg.header.stamp, self.dt), convert.wrench_of(msg))
 
     def inputs_ready(self, step: int) -> bool:
         return self.wrenches.has(step)

@@ -5,24 +5,22 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3, Vector3Stamped, Wrench, WrenchStamped
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
+from visualization_msgs.msg import Marker, MarkerArray
+
+from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 
 WORLD_FRAME = "world"
-NS_PER_S = 1_000_000_000
 
 
 def stamp_of_step(step: int, dt: float) -> Time:
     """The sim time t_k = k dt as a ROS time (exact nanoseconds)."""
-    ns = step * int(round(dt * NS_PER_S))
+    ns = ns_of_step(step, dt)
     return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
-
-
-def step_of_stamp(stamp: Time, dt: float) -> int:
-    """Inverse of :func:`stamp_of_step`."""
-    return (stamp.sec * NS_PER_S + stamp.nanosec) // int(round(dt * NS_PER_S))
 
 
 def header(stamp: Time, frame: str = WORLD_FRAME) -> Header:
@@ -105,3 +103,27 @@ def float_array(values, label: str) -> Float64MultiArray:
     msg = Float64MultiArray(data=[float(v) for v in values])
     msg.layout.dim = [MultiArrayDimension(label=label, size=len(msg.data), stride=len(msg.data))]
     return msg
+
+
+def diagnostic_status(name: str, message: str, values: dict[str, object],
+                      level: bytes = DiagnosticStatus.OK) -> DiagnosticStatus:
+    """A diagnostic_msgs status ``name`` with ``values`` as key-value strings."""
+    return DiagnosticStatus(level=level, name=name, message=message,
+                            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+
+
+def diagnostic_array(stamp: Time, statuses: list[DiagnosticStatus]) -> DiagnosticArray:
+    return DiagnosticArray(header=header(stamp), status=statuses)
+
+
+def link_markers(stamp: Time, link_ends: np.ndarray, intact: np.ndarray) -> MarkerArray:
+    """Line lists of the aponeurosis links ((L, 2, 3) ends, m): intact green, cut red."""
+    array = MarkerArray()
+    for ns, mask, rgb in (("intact_links", intact, (0.1, 0.8, 0.1)), ("cut_links", ~intact, (0.9, 0.1, 0.1))):
+        marker = Marker(header=header(stamp), ns=ns, id=0, type=Marker.LINE_LIST, action=Marker.ADD)
+        marker.scale.x = 0.001
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = (*rgb, 1.0)
+        marker.pose.orientation.w = 1.0
+        marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in link_ends[mask].reshape(-1, 3)]
+        array.markers.append(marker)
+    return array

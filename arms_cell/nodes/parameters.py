@@ -1,9 +1,11 @@
-"""Declaring a node's :class:`~arms_cell.params.ParamSpec` parameters in rclpy, validated.
+"""Declaring a node's parameters in rclpy from the cell's specs, validated.
 
-Every value goes through :meth:`ParamSpec.validate`, so a bad value is reported the same way as
-in a parameter file read by the in-process runner (a :class:`~arms_cell.errors.ConfigError`
-naming the parameter, the value and what is allowed), and an integer given for a number
-(``-p gain:=2``) is accepted, which rclpy's static typing would refuse.
+Every value goes through :meth:`ParamSpec.validate` and the typed groups of
+:mod:`arms_cell.config`, so a bad value is reported the same way as in a parameter file read
+by the in-process runner (a :class:`~arms_cell.errors.ConfigError` naming the parameter, the
+value and what is allowed), and an integer given for a number (``-p gain:=2``) is accepted,
+which rclpy's static typing would refuse. A value not given keeps the spec's default (the
+package's config/cell.yaml), so a parameter file needs to name only what it changes.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from arms_cell.params import ParamSpec
+from arms_cell.config.cell import NODE_GROUPS, CellParams, cell_params, group_specs
+from arms_cell.config.spec import ParamSpec
 
 _INT64_MIN, _INT64_MAX = -(2**63), 2**63 - 1
 _ARRAY_TYPES = {
@@ -87,3 +90,17 @@ def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:
             to_value=_INT64_MAX if spec.high is None else math.floor(spec.high),
             step=0)]
     return descriptor
+
+
+def declare_cell_parameters(node: Node, *, read_only: bool = True) -> CellParams:
+    """Declare the parameter groups this node uses (:data:`~arms_cell.config.cell.NODE_GROUPS`)
+    and return the cell's typed parameters (groups the node does not declare are at their
+    defaults and must not be used by it).
+
+    Raises:
+        ConfigError: a value has the wrong type or is not allowed.
+    """
+    values = declare_and_validate(node, group_specs(NODE_GROUPS[node.get_name()]), read_only=read_only)
+    source = f"node '{node.get_fully_qualified_name()}'"
+    return cell_params(values, dict.fromkeys(values, source))
+

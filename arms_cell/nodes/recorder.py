@@ -21,7 +21,7 @@ the process exits with code 0. The ``/recorder/stop`` service (std_srvs/srv/Trig
 bag at once, answers, and ends the node likewise; messages still queued then are not recorded,
 so call it once the publishers have stopped. Either way the node logs the count per topic.
 A bad parameter logs the error (naming the parameter, its value and what is allowed) and exits
-with code 2 (``EXIT_BAD_CONFIG``, as the cell's other nodes); so does an unusable bag directory.
+with code 2 (``ExitCode.BAD_CONFIGURATION``, as the cell's other nodes); so does an unusable bag directory.
 """
 
 from __future__ import annotations
@@ -43,12 +43,12 @@ from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
-from arms_cell.bag.recording import PARAMS_KEY
-from arms_cell.bag.recording import RECORDER_SPECS as SPECS
-from arms_cell.bag.recording import TOPIC_TYPES as _TYPES
+from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
-from arms_cell.nodes.base import EXIT_BAD_CONFIG, message_class
-from arms_cell.nodes.parameters import declare_and_validate
+from arms_cell.exit_codes import ExitCode
+from arms_cell.interfaces.topics import TOPIC_TYPES
+from arms_cell.nodes.base import message_class
+from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 
 NODE_NAME = "recorder"
@@ -75,28 +75,27 @@ class Recorder(Node):
         super().__init__(NODE_NAME)
         self._stop = stop
         self._summary = ""
-        values = declare_and_validate(self, SPECS)
-        output, topics = values["recorder.output"], list(dict.fromkeys(values["recorder.topics"]))
+        params = declare_cell_parameters(self).recorder
+        output, topics = params.output, list(dict.fromkeys(params.topics))
         if not output:
             raise ConfigError("recorder.output", output, "a non-empty directory path")
         if not topics:
-            raise ConfigError("recorder.topics", topics, f"at least one of {list(_TYPES)}")
-        classes = {name: message_class(_TYPES[name]) for name in topics}
+            raise ConfigError("recorder.topics", topics, f"at least one of {list(TOPIC_TYPES)}")
+        classes = {name: message_class(TOPIC_TYPES[name]) for name in topics}
         self.directory = Path(output).absolute()
         custom = {}
-        if values["recorder.params_file"]:
+        if params.params_file:
             try:
-                custom[PARAMS_KEY] = Path(values["recorder.params_file"]).read_text()
+                custom[PARAMS_KEY] = Path(params.params_file).read_text()
             except OSError as exc:
-                raise ConfigError("recorder.params_file", values["recorder.params_file"], f"a readable file ({exc})")
-        self._writer = BagWriter(self.directory, compression=values["recorder.compression"],
-                                 chunk_size=values["recorder.chunk_size"],
-                                 flush_period_s=values["recorder.flush_period"], custom_data=custom)
+                raise ConfigError("recorder.params_file", params.params_file, f"a readable file ({exc})")
+        self._writer = BagWriter(self.directory, compression=params.compression, chunk_size=params.chunk_size,
+                                 flush_period_s=params.flush_period, custom_data=custom)
         (self.directory / READY_FILE).unlink(missing_ok=True)  # from an aborted start
         try:
             for name in topics:
-                self._writer.add_topic(name, _TYPES[name], OFFERED_QOS)
-            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values["recorder.qos_depth"],
+                self._writer.add_topic(name, TOPIC_TYPES[name], OFFERED_QOS)
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=params.qos_depth,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
             for name, cls in classes.items():
@@ -184,10 +183,10 @@ def main(args: list[str] | None = None) -> int:
                 executor.spin_once(timeout_sec=POLL_S)
             recorder.drain(executor)
         recorder.close()
-        return 0
+        return ExitCode.OK
     except (ArmsCellError, OSError) as error:  # a bad parameter, an unusable bag directory
         get_logger(NODE_NAME).fatal(str(error))
-        return EXIT_BAD_CONFIG
+        return ExitCode.BAD_CONFIGURATION
     finally:
         if recorder is not None:
             recorder.close()

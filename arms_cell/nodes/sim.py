@@ -2,11 +2,12 @@
 
 Each control period the node publishes the state at t_k (/clock, joint states, tool poses,
 wrench, ground truth; the intact link nodes when a camera frame is due), then waits until
-both effort commands stamped t_k have arrived, and only then advances to t_{k+1}. A command
-that does not come within ``lockstep.timeout`` (wall-clock seconds) stops the arms safely
-(gravity compensation with joint damping), names the silent node, and ends the node with
-exit code 3. A malformed command (wrong length, non-finite, or stamped for another state)
-is rejected with a log line and never integrated.
+both effort commands stamped t_k and the supervisor's decision the knife executes at step k
+(its passage labels the period's cut events) have arrived, and only then advances to
+t_{k+1}. A command that does not come within ``lockstep.timeout`` (wall-clock seconds)
+stops the arms safely (the model-based brake of :mod:`arms_cell.control.brake`), names the
+silent node, and ends the node with exit code 3. A malformed command (wrong length,
+non-finite, or stamped for another state) is rejected with a log line and never integrated.
 """
 
 from __future__ import annotations
@@ -14,39 +15,38 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
-from visualization_msgs.msg import Marker, MarkerArray
 
+from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
+from arms_cell.cell.timing import camera_schedule
+from arms_cell.config.cell import ARM_NAMES
+from arms_cell.control.brake import brake_torque
 from arms_cell.errors import ArmsCellError
-from arms_cell.experiment.runner import RUN_SPECS
-from arms_cell.model.arms import ARM_NAMES, ARM_SPECS
+from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
+from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
-from arms_cell.nodes.base import DrainingNode, publisher, run_node
-from arms_cell.nodes.parameters import declare_and_validate
+from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
+from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from arms_cell.sim.bullet_arm import CommandError
-from arms_cell.sim.scene import SCENE_SPECS, Scene
-from arms_cell.sim.tissue import TISSUE_SPECS, TissueParams
-from arms_cell.timing import LOCKSTEP_SPECS, camera_schedule
-from arms_cell.vision.camera import CAMERA_SPECS
+from arms_cell.sim.scene import Scene
 
-MAX_TIME_SPEC = [s for s in RUN_SPECS if s.name == "run.max_sim_time"]
-COMMAND_SOURCES = {"cutting_arm": "cutting_controller", "pulling_arm": "pulling_controller"}
-EXIT_SAFE_STOP = 3
+#: Which node sends each arm's commands, and on which topic.
+COMMAND_SOURCES = {"cutting_arm": ("cutting_controller", topics.CUTTING_COMMAND),
+                   "pulling_arm": ("pulling_controller", topics.PULLING_COMMAND)}
+TOOL_POSE_PERIOD = 0.01  # s of sim time between tool poses (100 Hz)
 
 
 class SimNode(DrainingNode):
     def __init__(self) -> None:
         super().__init__("sim")
-        specs = ARM_SPECS + SCENE_SPECS + TISSUE_SPECS + LOCKSTEP_SPECS + MAX_TIME_SPEC + [
-            s for s in CAMERA_SPECS if s.name in ("camera.rate_hz", "camera.latency")]
-        self.params = declare_and_validate(self, specs)
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=self.params["sim.gui"])
+        self.params = declare_cell_parameters(self)
+        self.scene = Scene(self.params, gui=self.params.sim.gui)
+        self.get_logger().info(self.scene.integration_note)
         self.dt = self.scene.dt
         self.schedule = camera_schedule(self.params)
         self.names = {arm: self.scene.models[arm].joint_names for arm in ARM_NAMES}
@@ -56,29 +56,34 @@ class SimNode(DrainingNode):
         self.pose_pubs = {"cutting_arm": pub(topics.KNIFE_POSE), "pulling_arm": pub(topics.GRIPPER_POSE)}
         self.wrench_pub = pub(topics.WRENCH)
         self.truth_pub = pub(topics.GROUND_TRUTH)
+        self.events_pub = pub(topics.SIM_EVENTS)
         self.nodes_pub = pub(topics.LINK_NODES)
         self.marker_pub = pub(topics.LINK_MARKERS)
         self.status_pub = pub(topics.SIM_STATUS)
-        for arm, topic in (("cutting_arm", topics.CUTTING_COMMAND), ("pulling_arm", topics.PULLING_COMMAND)):
+        for arm, (_, topic) in COMMAND_SOURCES.items():
             self.subscribe(JointState, topic.name, lambda msg, a=arm: self.on_command(a, msg), LOCKSTEP_QOS)
+        self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
-        self.commands: dict[str, np.ndarray] = {}
-        self.rejected = 0
-        self.last_rejection_log: dict[str, float] = {}
+        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in ARM_NAMES})
+        self.rejection_log = RateLimitedLog(1.0)
         self.paused = False
         self.started = False
         self.discovered_at: float | None = None
         self.stopping = False
-        self.exit_code = 0
-        self.next_marker_step = 0
-        self.next_pose_step = 0
-        self.pose_every = max(1, int(round(0.01 / self.dt)))  # tool poses at 100 Hz
-        self.clock_every = max(1, int(round(self.params["sim.clock_period"] / self.dt)))
+        self.reset_periodic()
+        self.pose_every = max(1, int(round(TOOL_POSE_PERIOD / self.dt)))
+        self.clock_every = max(1, int(round(self.params.sim.clock_period / self.dt)))
+        self.marker_every = max(1, int(round(self.params.sim.marker_period / self.dt)))
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.05, self.watchdog, clock=steady)
+
+    def reset_periodic(self) -> None:
+        """The next steps with tool poses and markers are the current one; no event shown yet."""
+        self.next_marker_step = self.next_pose_step = self.scene.step_index
+        self.events_shown = (0, 0, 0)
 
     # -- lockstep ---------------------------------------------------------------------------
     def watchdog(self) -> None:
@@ -88,24 +93,25 @@ class SimNode(DrainingNode):
         if self.paused or self.stopping:
             return
         waited = time.monotonic() - self.waiting_since
-        if waited > self.params["lockstep.timeout"]:
-            missing = [arm for arm in ARM_NAMES if arm not in self.commands]
-            silent = ", ".join(f"{COMMAND_SOURCES[a]} ({topics.CUTTING_COMMAND.name if a == 'cutting_arm' else topics.PULLING_COMMAND.name})" for a in missing)
+        if waited > self.params.lockstep.timeout:
+            silent = [f"{COMMAND_SOURCES[arm][0]} ({COMMAND_SOURCES[arm][1].name})" for arm in self.gate.missing()]
+            if not self.decisions.has_used_at(self.scene.step_index):
+                silent.append(f"supervisor ({topics.SEGMENT.name})")
             self.get_logger().error(
                 f"no command for the state of step {self.scene.step_index} (t = {self.scene.time:.3f} s) "
-                f"after {waited:.1f} s: silent: {silent}; stopping the arms safely")
+                f"after {waited:.1f} s: silent: {', '.join(silent)}; stopping the arms safely")
             self.safe_stop()
 
     def try_start(self) -> None:
         """Start once every wanted node is up and every subscriber the graph knows of each
         topic this node publishes is matched (nothing published at t = 0 is lost)."""
-        wanted = set(self.params["lockstep.wait_for_nodes"])
+        wanted = set(self.params.lockstep.wait_for_nodes)
         if not wanted <= set(self.get_node_names()) or not self.all_matched():
             self.discovered_at = None
             return
         if self.discovered_at is None:
             self.discovered_at = time.monotonic()
-        if time.monotonic() - self.discovered_at < self.params["lockstep.start_grace"]:
+        if time.monotonic() - self.discovered_at < self.params.lockstep.start_grace:
             return
         self.started = True
         self.get_logger().info(f"all nodes up ({sorted(wanted)}); starting at t = 0")
@@ -122,49 +128,38 @@ class SimNode(DrainingNode):
     def on_command(self, arm: str, msg: JointState) -> None:
         if not self.started or self.stopping:
             return
-        step = convert.step_of_stamp(msg.header.stamp, self.dt)
-        if step != self.scene.step_index:
-            self.reject(f"{arm} command stamped for step {step}, the current state is step {self.scene.step_index}")
-            return
-        try:
-            tau = self.scene.arms[arm].guard.check(np.array(msg.effort, dtype=float))
-        except CommandError as exc:
-            self.reject(str(exc))
-            return
-        self.commands[arm] = tau
+        reason = self.gate.offer(arm, step_of_stamp(msg.header.stamp, self.dt), self.scene.step_index, msg.effort)
+        if reason is not None:
+            kind = reason.split(":")[0] + reason.split(":")[1][:12] if ":" in reason else reason[:30]
+            if self.rejection_log.allows(kind, time.monotonic()):
+                self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {reason}")
 
     def process(self) -> None:
-        if len(self.commands) == len(ARM_NAMES) and not self.paused and not self.stopping:
-            if self.scene.time >= self.params["run.max_sim_time"]:
-                self.paused = True
-                self.get_logger().info(f"run.max_sim_time reached at step {self.scene.step_index}; paused")
-                self.status_pub.publish(self.status(convert.stamp_of_step(self.scene.step_index, self.dt)))
-                return
-            self.advance()
+        k = self.scene.step_index
+        if not (self.gate.complete and self.decisions.has_used_at(k)) or self.paused or self.stopping:
+            return
+        if self.scene.time >= self.params.run.max_sim_time:
+            self.paused = True
+            self.get_logger().info(f"run.max_sim_time reached at step {k}; paused")
+            self.status_pub.publish(self.status(convert.stamp_of_step(k, self.dt)))
+            return
+        self.advance()
+
+    def advance(self) -> None:
+        commands = self.gate.take()
+        passage = self.decisions.used_at(self.scene.step_index).passage
+        try:
+            self.scene.step(commands["cutting_arm"], commands["pulling_arm"], passage)
+        except ArmsCellError as exc:
+            self.get_logger().error(f"simulation stopped: {exc}")
+            self.safe_stop()
+            return
+        self.publish_state()
 
     def close(self) -> None:
         self.get_logger().info(f"{self.scene.step_index} periods simulated, "
                                f"{self.scene.step_index + 1} states published")
         self.scene.close()
-
-    def reject(self, reason: str) -> None:
-        """Count and log a rejected command, each kind of reason at most once a second."""
-        self.rejected += 1
-        kind = reason.split(":")[0] + reason.split(":")[1][:12] if ":" in reason else reason[:30]
-        now = time.monotonic()
-        if now - self.last_rejection_log.get(kind, -np.inf) >= 1.0:
-            self.last_rejection_log[kind] = now
-            self.get_logger().warning(f"rejected command ({self.rejected} so far): {reason}")
-
-    def advance(self) -> None:
-        try:
-            self.scene.step(self.commands["cutting_arm"], self.commands["pulling_arm"])
-        except ArmsCellError as exc:
-            self.get_logger().error(f"simulation stopped: {exc}")
-            self.safe_stop()
-            return
-        self.commands = {}
-        self.publish_state()
 
     def publish_state(self) -> None:
         scene, k = self.scene, self.scene.step_index
@@ -181,51 +176,59 @@ class SimNode(DrainingNode):
             if show:
                 self.pose_pubs[arm].publish(convert.pose_stamped(stamp, reading.tool_rotation, reading.tool_position))
         self.wrench_pub.publish(convert.wrench_stamped(stamp, scene.wrench))
-        error = scene.true_guide_error()
-        tissue = scene.tissue
-        pull_speed = float(np.linalg.norm(scene.reading("pulling_arm").tool_twist[:3]))
-        truth = [k, np.nan if error is None else error, tissue.n_intact, pull_speed, tissue.damage.count(),
-                 len(tissue.cut_events), len(tissue.break_events),
-                 scene.arms["cutting_arm"].guard.clamp_count, scene.arms["pulling_arm"].guard.clamp_count,
-                 tissue.damage.max_depth, *scene.reading("cutting_arm").tool_position,
-                 *scene.reading("pulling_arm").tool_position,
-                 scene.limit_crossings["cutting_arm"], scene.limit_crossings["pulling_arm"]]
-        self.truth_pub.publish(convert.float_array(truth, "arms_cell/ground_truth/v1"))
+        self.truth_pub.publish(convert.float_array(scene.ground_truth().encode(), LAYOUT_LABEL))
+        self.publish_events(stamp)
         if self.schedule.due(k):
-            self.nodes_pub.publish(convert.point_cloud(stamp, tissue.intact_link_nodes()))
+            self.nodes_pub.publish(convert.point_cloud(stamp, scene.tissue.intact_link_nodes()))
         if k >= self.next_marker_step:
-            self.next_marker_step = k + max(1, int(round(self.params["sim.marker_period"] / self.dt)))
-            self.marker_pub.publish(self.markers(stamp))
+            self.next_marker_step = k + self.marker_every
+            self.marker_pub.publish(convert.link_markers(stamp, scene.tissue.link_endpoints(), scene.tissue.intact))
             self.status_pub.publish(self.status(stamp))
         self.waiting_since = time.monotonic()
 
+    def publish_events(self, stamp) -> None:
+        """The cut, break and damage events logged since the last state, one status each."""
+        tissue = self.scene.tissue
+        logs = (tissue.cut_events, tissue.break_events, tissue.damage.events)
+        shown = self.events_shown
+        if all(len(log) == n for log, n in zip(logs, shown)):
+            return
+        cuts, breaks, damage = (log[n:] for log, n in zip(logs, shown))
+        self.events_shown = tuple(len(log) for log in logs)
+        statuses = [convert.diagnostic_status("arms_cell/sim/cut", "link cut", {
+            "time_s": f"{e.time:.6f}", "link": e.link, "passage": e.passage,
+            "knife_x_m": e.knife_position[0], "knife_y_m": e.knife_position[1], "knife_z_m": e.knife_position[2]})
+            for e in cuts]
+        statuses += [convert.diagnostic_status("arms_cell/sim/break", "link broken", {
+            "time_s": f"{e.time:.6f}", "link": e.link, "tension_n": e.tension}) for e in breaks]
+        statuses += [convert.diagnostic_status("arms_cell/sim/damage", "knife entered a muscle", {
+            "time_s": f"{e.time:.6f}", "muscle": e.muscle, "passage": e.passage}) for e in damage]
+        self.events_pub.publish(convert.diagnostic_array(stamp, statuses))
+
     # -- safe stop, services ----------------------------------------------------------------
     def safe_stop(self) -> None:
-        """Brake and hold both arms for hold_time, then exit 3.
-
-        The brake is model based, tau = A(q)(-rate q_dot) + H(q, q_dot) (the measured pull on
-        the gripper added), so every joint decelerates at the same rate: a plain joint damper
-        would be unstable on the light wrist links at this step.
-        """
+        """Brake and hold both arms for ``lockstep.hold_time`` (arms_cell.control.brake), then exit 3."""
         self.stopping = True
-        rate = self.params["lockstep.hold_damping"]
-        for _ in range(int(round(self.params["lockstep.hold_time"] / self.dt))):
+        rate = self.params.lockstep.hold_damping
+        passage = self.decisions.used_at(self.scene.step_index).passage if self.decisions.has_used_at(
+            self.scene.step_index) else 0
+        for _ in range(int(round(self.params.lockstep.hold_time / self.dt))):
             torques = {}
             for arm in ARM_NAMES:
-                reading, model = self.scene.reading(arm), self.scene.models[arm]
+                reading = self.scene.reading(arm)
                 wrench = self.scene.wrench if arm == "pulling_arm" else None
-                torques[arm] = model.inverse_dynamics(reading.q, reading.v, -rate * reading.v, wrench)
-            self.scene.step(torques["cutting_arm"], torques["pulling_arm"])
+                torques[arm] = brake_torque(self.scene.models[arm], reading.q, reading.v, rate, wrench)
+            self.scene.step(torques["cutting_arm"], torques["pulling_arm"], passage)
             self.publish_state()
         speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in ARM_NAMES}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
-        self.exit_code = EXIT_SAFE_STOP
-        raise SystemExit(EXIT_SAFE_STOP)
+        raise SystemExit(ExitCode.NODE_FAILED)
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.scene.close()
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=self.params["sim.gui"])
-        self.commands, self.next_marker_step, self.next_pose_step = {}, 0, 0
+        self.scene = Scene(self.params, gui=self.params.sim.gui)
+        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in ARM_NAMES})
+        self.reset_periodic()
         response.success, response.message = True, "reset to t = 0"
         if self.started:
             self.publish_state()
@@ -235,41 +238,24 @@ class SimNode(DrainingNode):
         self.paused = bool(request.data)
         response.success = True
         response.message = f"{'paused' if self.paused else 'running'} at step {self.scene.step_index}"
-        if not self.paused and len(self.commands) == len(ARM_NAMES):
-            self.advance()
+        if not self.paused:
+            self.process()
         self.waiting_since = time.monotonic()
         return response
 
-    # -- for people -------------------------------------------------------------------------
-    def markers(self, stamp) -> MarkerArray:
-        ends = self.scene.tissue.link_endpoints()
-        intact = self.scene.tissue.intact
-        array = MarkerArray()
-        for ns, mask, rgb in (("intact_links", intact, (0.1, 0.8, 0.1)), ("cut_links", ~intact, (0.9, 0.1, 0.1))):
-            marker = Marker(header=convert.header(stamp), ns=ns, id=0, type=Marker.LINE_LIST, action=Marker.ADD)
-            marker.scale.x = 0.001
-            marker.color.r, marker.color.g, marker.color.b, marker.color.a = (*rgb, 1.0)
-            marker.pose.orientation.w = 1.0
-            for a, b in ends[mask]:
-                marker.points.append(convert.Point(x=float(a[0]), y=float(a[1]), z=float(a[2])))
-                marker.points.append(convert.Point(x=float(b[0]), y=float(b[1]), z=float(b[2])))
-            array.markers.append(marker)
-        return array
-
-    def status(self, stamp) -> DiagnosticArray:
+    def status(self, stamp) -> object:
+        """/sim/status: the run's counters and the real-time factor since the first state."""
         tissue = self.scene.tissue
         wall = max(time.monotonic() - self.wall_start, 1e-9)
         values = {
             "step": self.scene.step_index, "sim_time_s": f"{self.scene.time:.3f}",
             "links_intact": tissue.n_intact, "links_total": tissue.n_links,
-            "muscle_damage": tissue.damage.count(), "rejected_commands": self.rejected,
+            "muscle_damage": tissue.damage.count(), "rejected_commands": self.gate.rejected,
             "torque_clamps_cutting_arm": self.scene.arms["cutting_arm"].guard.clamp_count,
             "torque_clamps_pulling_arm": self.scene.arms["pulling_arm"].guard.clamp_count,
             "real_time_factor": f"{self.scene.time / wall:.3f}",
         }
-        status = DiagnosticStatus(level=DiagnosticStatus.OK, name="arms_cell/sim", message="running",
-                                  values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        return DiagnosticArray(header=convert.header(stamp), status=[status])
+        return convert.diagnostic_array(stamp, [convert.diagnostic_status("arms_cell/sim", "running", values)])
 
 
 def main(args: list[str] | None = None) -> None:

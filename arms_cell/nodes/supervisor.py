@@ -7,22 +7,21 @@ and at 2 Hz of sim time. The run is over when the phase is ``done`` (separated) 
 from __future__ import annotations
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Path
 from std_msgs.msg import Float64MultiArray
 
-from arms_cell.model.arms import ARM_SPECS, load_arm
+from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, publisher, run_node
-from arms_cell.nodes.parameters import declare_and_validate
+from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from arms_cell.interfaces.topics import GT_INTACT, GT_KNIFE, GT_STEP
-from arms_cell.sim.scene import SCENE_SPECS
-from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Phase, Supervisor, knife_reach
-from arms_cell.supervisor.segment_codec import LAYOUT_LABEL, encode
-from arms_cell.timing import GuideLineInbox, StepHistory, camera_schedule
-from arms_cell.vision.camera import CAMERA_SPECS
+from arms_cell.supervisor.passages import Phase, Supervisor, knife_reach
+from arms_cell.supervisor.segment_codec import LAYOUT_LABEL, encode_decision
 
 STATE_PERIOD = 0.5  # s of sim time between state reports
 
@@ -30,13 +29,11 @@ STATE_PERIOD = 0.5  # s of sim time between state reports
 class SupervisorNode(DrainingNode):
     def __init__(self) -> None:
         super().__init__("supervisor")
-        specs = (SUPERVISOR_SPECS + ARM_SPECS + [s for s in SCENE_SPECS if s.name == "sim.control_period"]
-                 + [s for s in CAMERA_SPECS if s.name in ("camera.rate_hz", "camera.latency")])
-        self.params = declare_and_validate(self, specs)
-        self.dt = self.params["sim.control_period"]
-        knife = load_arm("cutting_arm", self.params)
-        rotation, position = knife.tool_pose(np.asarray(self.params["cutting_arm.initial_posture"]))
-        self.supervisor = Supervisor(self.params, position, rotation, reach_check=knife_reach(knife))
+        self.params = declare_cell_parameters(self)
+        self.dt = self.params.dt
+        knife = load_arm(self.params.cutting_arm)
+        rotation, position = knife.tool_pose(np.asarray(self.params.cutting_arm.initial_posture))
+        self.supervisor = Supervisor(self.params.supervisor, position, rotation, reach_check=knife_reach(knife))
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.knife: StepHistory[np.ndarray] = StepHistory()
         self.intact: StepHistory[int] = StepHistory()
@@ -50,12 +47,12 @@ class SupervisorNode(DrainingNode):
         self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line, LOCKSTEP_QOS)
 
     def on_truth(self, msg: Float64MultiArray) -> None:
-        step = int(msg.data[GT_STEP])
-        self.intact.add(step, int(msg.data[GT_INTACT]))
-        self.knife.add(step, np.array(msg.data[GT_KNIFE]))
+        truth = GroundTruth.decode(msg.data)
+        self.intact.add(truth.step, truth.links_intact)
+        self.knife.add(truth.step, np.array(truth.knife_position))
 
     def on_guide_line(self, msg: Path) -> None:
-        step = convert.step_of_stamp(msg.header.stamp, self.dt)
+        step = step_of_stamp(msg.header.stamp, self.dt)
         if not self.lines.add(step, convert.points_of_path(msg)):
             self.get_logger().warning(f"rejected guide line of step {step}: non-finite points; "
                                       "using none", throttle_duration_sec=1.0)
@@ -68,14 +65,14 @@ class SupervisorNode(DrainingNode):
             line, stamp = self.lines.line_for(k)
             sup = self.supervisor
             sup.update(t, self.knife.get(k), self.intact.get(k), line, stamp)
-            passage = sup.passage_index
-            depth = sup.depth_of(passage) if passage > 0 else 0.0
-            self.segment_pub.publish(convert.float_array(encode(k, sup.phase, passage, depth, sup.segment), LAYOUT_LABEL))
-            self.report(k, t, passage, depth)
+            self.segment_pub.publish(convert.float_array(encode_decision(k, sup), LAYOUT_LABEL))
+            self.report(k, t)
             self.next_step += 1
 
-    def report(self, step: int, t: float, passage: int, depth: float) -> None:
+    def report(self, step: int, t: float) -> None:
         sup = self.supervisor
+        passage = sup.passage_index
+        depth = sup.depth_of(passage) if passage > 0 else 0.0
         key = (sup.phase, passage)
         if key == self.reported and t < self.next_report:
             return
@@ -83,10 +80,8 @@ class SupervisorNode(DrainingNode):
         level = DiagnosticStatus.ERROR if sup.phase is Phase.FAILED else DiagnosticStatus.OK
         values = {"step": step, "sim_time_s": f"{t:.3f}", "phase": sup.phase.value, "passage": passage,
                   "depth_m": depth, "links_intact": self.intact.get(step), "failure": sup.failure}
-        status = DiagnosticStatus(level=level, name="arms_cell/supervisor", message=sup.phase.value,
-                                  values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        self.state_pub.publish(DiagnosticArray(header=convert.header(convert.stamp_of_step(step, self.dt)),
-                                               status=[status]))
+        status = convert.diagnostic_status("arms_cell/supervisor", sup.phase.value, values, level)
+        self.state_pub.publish(convert.diagnostic_array(convert.stamp_of_step(step, self.dt), [status]))
         if key != self.logged:
             self.logged = key
             self.get_logger().info(f"t = {t:.3f} s: {sup.phase.value}, passage {passage}, "

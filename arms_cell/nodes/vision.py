@@ -3,7 +3,7 @@ the sim at the camera rate) into the guide line, /vision/guide_line (nav_msgs/Pa
 frame, ordered by x; an empty path when no line can be seen), stamped like the snapshot.
 
 The line is taken at the depth of the supervisor's current passage (the decision the
-controllers use at the snapshot's step, see arms_cell.timing), or at the top of the surface
+controllers use at the snapshot's step, see arms_cell.cell.timing), or at the top of the surface
 before the first passage.
 """
 
@@ -12,24 +12,22 @@ from __future__ import annotations
 import numpy as np
 from sensor_msgs.msg import PointCloud2
 
-from arms_cell.model.arms import ARM_SPECS
+from arms_cell.cell.timing import StepHistory
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
-from arms_cell.nodes.parameters import declare_and_validate
+from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from arms_cell.sim.scene import SCENE_SPECS
-from arms_cell.timing import StepHistory
-from arms_cell.vision.camera import CAMERA_SPECS, Camera, camera_params
+from arms_cell.vision.camera import Camera
 
 
 class VisionNode(DrainingNode):
     def __init__(self) -> None:
         super().__init__("vision")
-        self.params = declare_and_validate(
-            self, CAMERA_SPECS + ARM_SPECS + [s for s in SCENE_SPECS if s.name == "sim.control_period"])
-        self.dt = self.params["sim.control_period"]
-        self.camera = Camera(camera_params(self.params))
+        self.params = declare_cell_parameters(self)
+        self.dt = self.params.dt
+        self.camera = Camera(self.params.camera)
         self.snapshots: StepHistory[np.ndarray] = StepHistory(keep=64)
         self.pending: list[int] = []
         self.line_pub = publisher(self, topics.GUIDE_LINE, LOCKSTEP_QOS)
@@ -37,7 +35,7 @@ class VisionNode(DrainingNode):
         self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
 
     def on_nodes(self, msg: PointCloud2) -> None:
-        step = convert.step_of_stamp(msg.header.stamp, self.dt)
+        step = step_of_stamp(msg.header.stamp, self.dt)
         try:
             self.snapshots.add(step, convert.points_of_cloud(msg))
         except ValueError as exc:

@@ -29,21 +29,20 @@ from arms_cell.bag import (
     read_bag,
     topic_counts,
 )
-from arms_cell.bag.recording import PARAMS_KEY
+from arms_cell.cell.bag_summary import summary_from_bag
+from arms_cell.config.cell import SPECS_BY_NAME, CellParams, cell_params, load_cell_params
+from arms_cell.config.files import read_parameter_file
+from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.errors import ArmsCellError
-from arms_cell.experiment.bag_summary import summary_from_bag
-from arms_cell.experiment.runner import CELL_SPECS
 from arms_cell.interfaces import topics
-from arms_cell.params import read_parameter_file, resolve
-from arms_cell.resources import share_path
+from arms_cell.interfaces.ground_truth import COLUMNS
+from arms_cell.interfaces.stamps import NS_PER_S
 from arms_cell.supervisor.passages import Phase
 from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder
 
-#: custom_data key of metadata.yaml holding the run's parameter file (written by the recorder).
 #: The node whose view of the parameter file the runners use.
 PARAMS_NODE = "experiment"
-NS_PER_S = 1e9
 
 #: The topics the figures use, and what is lost without each.
 USED = {
@@ -83,7 +82,7 @@ class Run:
 
     bag: Path
     experiment: int
-    params: dict[str, Any]
+    params: CellParams
     params_source: str
     label: str = ""
     passages: list[Passage] = field(default_factory=list)
@@ -122,8 +121,7 @@ def load_run(bag: str | Path) -> Run:
             counts = topic_counts(bag, allow_truncated=True)
     sibling = _sibling_summary(bag, problems)
     params, source = run_parameters(bag, sibling, problems)
-    experiment = 2 if params["cutting_controller.online_correction"] else 1
-    run = Run(bag, experiment, params, source, problems=problems)
+    run = Run(bag, params.experiment, params, source, problems=problems)
     present = [name for name in USED if counts.get(name, 0) > 0]
     problems += [f"{bag}: no message on {name}: {USED[name]}" for name in USED if name not in present]
     if present:
@@ -136,10 +134,10 @@ def load_run(bag: str | Path) -> Run:
     return run
 
 
-def run_parameters(bag: Path, sibling: dict[str, Any], problems: list[str]) -> tuple[dict[str, Any], str]:
-    """The run's resolved cell parameters and where they come from: the parameter file kept in
-    the bag's metadata, else the package's config/cell.yaml (experiment from the summary.json
-    next to the bag, if any), with a problem saying so."""
+def run_parameters(bag: Path, sibling: dict[str, Any], problems: list[str]) -> tuple[CellParams, str]:
+    """The run's cell parameters and where they come from: the parameter file kept in the
+    bag's metadata, else the package's defaults (experiment from the summary.json next to the
+    bag, if any), with a problem saying so."""
     try:
         text = (load_metadata(bag).get("custom_data") or {}).get(PARAMS_KEY)
     except BagError:
@@ -153,21 +151,20 @@ def run_parameters(bag: Path, sibling: dict[str, Any], problems: list[str]) -> t
                 return _resolved(path, origin), origin
             except ArmsCellError as error:
                 problems.append(f"{bag}: the parameters kept in the bag are unusable ({error})")
-    default = share_path("config", "cell.yaml")
-    params = _resolved(default, str(default))
-    if sibling.get("experiment") in (1, 2):
-        params["cutting_controller.online_correction"] = sibling["experiment"] == 2
-        because = f"experiment {sibling['experiment']} from {bag.parent / 'summary.json'}"
-    else:
-        because = f"experiment {2 if params['cutting_controller.online_correction'] else 1} as in that file"
+    experiment = sibling.get("experiment") if sibling.get("experiment") in (1, 2) else None
+    params = load_cell_params(experiment=experiment)
+    because = (f"experiment {experiment} from {bag.parent / 'summary.json'}" if experiment is not None
+               else f"experiment {params.experiment} as in the defaults")
     problems.append(f"{bag}: no parameters in the bag (metadata custom_data '{PARAMS_KEY}'); "
-                    f"using the package default {default}, {because}")
-    return params, f"package default {default} ({because})"
+                    f"using the package defaults, {because}")
+    return params, f"package defaults ({because})"
 
 
-def _resolved(path: Path, origin: str) -> dict[str, Any]:
-    """Every cell parameter from a parameter file (the launcher's also holds node-only ones)."""
-    return resolve(CELL_SPECS, read_parameter_file(path, PARAMS_NODE), origin, allow_unknown=True)
+def _resolved(path: Path, origin: str) -> CellParams:
+    """The cell's parameters from a parameter file; names that are not the cell's are left out
+    (the launcher's file also sets ``use_sim_time``; an older bag may name retired ones)."""
+    values = {name: value for name, value in read_parameter_file(path, PARAMS_NODE).items() if name in SPECS_BY_NAME}
+    return cell_params(values, dict.fromkeys(values, origin))
 
 
 def _sibling_summary(bag: Path, problems: list[str]) -> dict[str, Any]:
@@ -183,7 +180,7 @@ def _sibling_summary(bag: Path, problems: list[str]) -> dict[str, Any]:
     return summary if isinstance(summary, dict) else {}
 
 
-def _summary(bag: Path, params: dict[str, Any], wall_time: float, problems: list[str]) -> dict[str, Any] | None:
+def _summary(bag: Path, params: CellParams, wall_time: float, problems: list[str]) -> dict[str, Any] | None:
     """The run's summary.json computed from the bag; None (with a problem) when it cannot be."""
     try:
         with _truncation_reported():
@@ -205,9 +202,8 @@ def _truncation_reported() -> Iterator[None]:
 def _load_series(run: Run, present: list[str]) -> None:
     """One pass over the bag (log-time order): passages, ground truth, force and camera lines
     into ``run``."""
-    dt = run.params["sim.control_period"]
-    direction = np.asarray(run.params["pulling_controller.force_direction"], dtype=float)
-    direction /= np.linalg.norm(direction)
+    dt = run.params.dt
+    direction = run.params.pulling_controller.direction
     ticks: list[tuple[int, SupervisorTick]] = []
     truth: list[list[float]] = []
     force: list[tuple[float, float]] = []
@@ -227,13 +223,13 @@ def _load_series(run: Run, present: list[str]) -> None:
             elif msg.poses:
                 lines.append((t, np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])))
     run.has_guide_lines = bool(lines)
-    columns = topics.GT_PULL_POSITION.stop  # the columns used here (later layouts append more)
+    columns = COLUMNS["pulling_position"].stop  # the columns used here (later layouts append more)
     gt = np.array([row[:columns] for row in truth], dtype=float).reshape(-1, columns)
-    gt = gt[np.argsort(gt[:, topics.GT_STEP], kind="stable")]
-    run.truth_t = gt[:, topics.GT_STEP] * dt
-    run.links_cut, run.links_broken = gt[:, topics.GT_CUT], gt[:, topics.GT_BROKEN]
-    run.links_total = int(gt[0, topics.GT_INTACT]) if gt.size else 0
-    run.pulling_y = gt[:, topics.GT_PULL_POSITION][:, 1]
+    gt = gt[np.argsort(gt[:, COLUMNS["step"]], kind="stable")]
+    run.truth_t = gt[:, COLUMNS["step"]] * dt
+    run.links_cut, run.links_broken = gt[:, COLUMNS["links_cut"]], gt[:, COLUMNS["links_broken"]]
+    run.links_total = int(gt[0, COLUMNS["links_intact"]]) if gt.size else 0
+    run.pulling_y = gt[:, COLUMNS["pulling_position"]][:, 1]
     if force:
         run.force_t, run.force = np.array(force).T
     run.passages = _passages(sorted(ticks, key=lambda st: st[0]), dt, gt, lines)
@@ -253,8 +249,8 @@ def _passages(ticks: list[tuple[int, SupervisorTick]], dt: float, gt: np.ndarray
     line_times = np.array([t for t, _ in lines])
     for number, passage in passages.items():
         passage.t_end = steps[number][-1] * dt
-        rows = np.isin(gt[:, topics.GT_STEP].astype(int), steps[number])
-        passage.knife_xy = gt[rows][:, topics.GT_KNIFE][:, :2]
+        rows = np.isin(gt[:, COLUMNS["step"]].astype(int), steps[number])
+        passage.knife_xy = gt[rows][:, COLUMNS["knife_position"]][:, :2]
         before = np.flatnonzero(line_times < passage.t_start)
         if before.size:
             passage.line_before_t, passage.line_before = lines[before[-1]]

@@ -101,7 +101,7 @@ def force_position_figure(runs: list[Run], path: Path) -> Path | None:
     for (top, bottom), run in zip(axes.T, runs):
         if run.force_t.size:
             top.plot(run.force_t, run.force, color="tab:purple", lw=0.6, label="measured pull (wrench along the pull)")
-            top.axhline(run.params["pulling_controller.desired_force"], color="gray", ls="--", lw=1,
+            top.axhline(run.params.pulling_controller.desired_force, color="gray", ls="--", lw=1,
                         label="desired force")
             top.legend(fontsize="x-small", loc="lower left")
         else:

@@ -16,34 +16,21 @@ the knife tested against every intact link.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.config.cell import ARM_NAMES, CellParams
 from arms_cell.errors import ConfigError
-from arms_cell.model.arms import ARM_NAMES, load_arm
+from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.model.arms import load_arm
 from arms_cell.model.robot import ArmModel
-from arms_cell.params import ParamSpec
 from arms_cell.sim.bullet_arm import BulletArm
 from arms_cell.sim.bullet_tissue import BulletTissue
-from arms_cell.sim.tissue import Tissue, TissueModel, TissueParams
-from arms_cell.vision.truth import true_guide_line, xy_error_to_line
-
-SCENE_SPECS: list[ParamSpec] = [
-    ParamSpec("sim.control_period", 0.001, "control period = sim step, s", 1e-4, 0.01),
-    ParamSpec("sim.gravity", 9.81, "gravity along -z for the arms, m/s^2", 0.0, 20.0),
-    ParamSpec("sim.table_size", [0.6, 0.6, 0.05], "table box (x, y, thickness), m", 0.01, 5.0, 3),
-    ParamSpec("sim.table_center_xy", [0.40, 0.20], "table centre in the world, m", -2.0, 2.0, 2),
-    ParamSpec("sim.gui", False, "show the PyBullet window"),
-    ParamSpec("sim.marker_period", 0.1, "sim time between link markers and status, s", 0.001, 10.0),
-    ParamSpec("sim.clock_period", 0.01, "sim time between /clock messages, s (node clocks tick at this rate;"
-              " the lockstep itself runs on message stamps)", 0.0001, 1.0),
-]
-
+from arms_cell.sim.tissue import Tissue, TissueModel
+from arms_cell.sim.valley import true_guide_line, xy_error_to_line
 
 @dataclass(frozen=True)
 class ArmReading:
@@ -57,42 +44,44 @@ class ArmReading:
 
 
 class Scene:
-    """Both arms, the table and the tissue; ``params`` are resolved SCENE + ARM + TISSUE specs."""
+    """Both arms, the table and the tissue, from the cell's parameters (groups sim, the arms and
+    tissue)."""
 
-    def __init__(self, params: Mapping[str, Any], tissue_params: TissueParams, gui: bool = False) -> None:
+    def __init__(self, params: CellParams, gui: bool = False) -> None:
         self.params = params
-        self.dt = float(params["sim.control_period"])
+        sim, tissue = params.sim, params.tissue
+        self.dt = sim.control_period
         self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
-        soft = tissue_params.backend == "pybullet"
+        soft = tissue.backend == "pybullet"
         if soft:
-            if float(params["sim.gravity"]) != tissue_params.gravity:
-                raise ConfigError("tissue.gravity", tissue_params.gravity,
-                                  f"= sim.gravity = {params['sim.gravity']} with tissue.backend pybullet (one world)")
+            if sim.gravity != tissue.gravity:
+                raise ConfigError("tissue.gravity", tissue.gravity,
+                                  f"= sim.gravity = {sim.gravity} with tissue.backend pybullet (one world)")
             self.client.resetSimulation(pybullet.RESET_USE_DEFORMABLE_WORLD)
-        self.client.setGravity(0.0, 0.0, -float(params["sim.gravity"]))
+        self.client.setGravity(0.0, 0.0, -sim.gravity)
         self.client.setTimeStep(self.dt)
-        self._add_table(tissue_params.geometry.table_height)
-        self.tissue: TissueModel = (BulletTissue(tissue_params, self.dt, self.client, self.table) if soft
-                                    else Tissue(tissue_params))
-        self.models: dict[str, ArmModel] = {arm: load_arm(arm, params) for arm in ARM_NAMES}
+        self._add_table(tissue.geometry.table_height)
+        self.tissue: TissueModel = (BulletTissue(tissue, self.dt, self.client, self.table) if soft
+                                    else Tissue(tissue))
+        self.models: dict[str, ArmModel] = {arm: load_arm(params.arm(arm)) for arm in ARM_NAMES}
         self.arms = {
-            arm: BulletArm(self.client, arm, model, np.asarray(params[f"{arm}.initial_posture"]))
+            arm: BulletArm(self.client, arm, model, np.asarray(params.arm(arm).initial_posture))
             for arm, model in self.models.items()
         }
+        self.integration_note = self.tissue.integration_note(self.dt)
         self.link_rest_z = self.tissue.nominal_positions[self.tissue.link_nodes[:, 0], 2]
         self.valley = self.tissue.link_endpoints().mean(axis=1)
         self.step_index = 0
-        self.passage = 0
         self.wrench = np.zeros(6)  # what the pulling tool exerts on the object: [f; 0]
         self.applied_torque = {arm: np.zeros(7) for arm in ARM_NAMES}
         self.limit_crossings = {arm: 0 for arm in ARM_NAMES}  # periods with a joint beyond its limit
         self._readings = {arm: self._read(arm) for arm in ARM_NAMES}
-        self.tissue.cut(self._readings["cutting_arm"].tool_position, self.passage)
+        self.tissue.cut(self._readings["cutting_arm"].tool_position, passage=0)
 
     def _add_table(self, top: float) -> None:
-        size = np.asarray(self.params["sim.table_size"], dtype=float)
+        size = np.asarray(self.params.sim.table_size, dtype=float)
         half = (size / 2.0).tolist()
-        centre = [*self.params["sim.table_center_xy"], top - size[2] / 2.0]
+        centre = [*self.params.sim.table_center_xy, top - size[2] / 2.0]
         shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
         visual = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.8, 0.8, 1])
         self.table = self.client.createMultiBody(0.0, shape, visual, basePosition=centre)
@@ -111,8 +100,12 @@ class Scene:
         rotation, position = model.tool_pose(q)
         return ArmReading(q, v, rotation, position, model.jacobian(q) @ v)
 
-    def step(self, cutting_torque: np.ndarray, pulling_torque: np.ndarray) -> None:
-        """Advance one control period under these joint torques (N m); see the module doc."""
+    def step(self, cutting_torque: np.ndarray, pulling_torque: np.ndarray, passage: int) -> None:
+        """Advance one control period under these joint torques (N m); see the module doc.
+
+        ``passage`` (1-based, 0 before the first) is the passage the knife is executing: the
+        cut and damage events of the period carry it.
+        """
         torques = {"cutting_arm": cutting_torque, "pulling_arm": pulling_torque}
         applied = {arm: self.arms[arm].apply_torque(tau) for arm, tau in torques.items()}
         pull = self._readings["pulling_arm"]
@@ -128,7 +121,7 @@ class Scene:
             limits = self.models[arm].limits
             self.limit_crossings[arm] += int(np.any(reading.q < limits.lower) or np.any(reading.q > limits.upper))
         self._update_valley()
-        self.tissue.cut(self._readings["cutting_arm"].tool_position, self.passage)
+        self.tissue.cut(self._readings["cutting_arm"].tool_position, passage)
 
     def _update_valley(self) -> None:
         """Ground truth of the valley: each link's midpoint, frozen at the moment it is cut."""
@@ -142,6 +135,24 @@ class Scene:
         knife = self._readings["cutting_arm"].tool_position
         line = true_guide_line(self.valley, self.link_rest_z, float(knife[2]))
         return xy_error_to_line(line, knife)
+
+    def ground_truth(self) -> GroundTruth:
+        """What the simulator knows at the current state (for measuring, never for control)."""
+        error = self.true_guide_error()
+        tissue, arms = self.tissue, self.arms
+        knife, pull = self._readings["cutting_arm"], self._readings["pulling_arm"]
+        return GroundTruth(
+            step=self.step_index, guide_error=np.nan if error is None else error, links_intact=tissue.n_intact,
+            pulling_speed=float(np.linalg.norm(pull.tool_twist[:3])), damage_events=tissue.damage.count(),
+            links_cut=len(tissue.cut_events), links_broken=len(tissue.break_events),
+            torque_clamps_cutting=arms["cutting_arm"].guard.clamp_count,
+            torque_clamps_pulling=arms["pulling_arm"].guard.clamp_count,
+            damage_max_depth=tissue.damage.max_depth,
+            knife_position=tuple(float(v) for v in knife.tool_position),
+            pulling_position=tuple(float(v) for v in pull.tool_position),
+            limit_crossings_cutting=self.limit_crossings["cutting_arm"],
+            limit_crossings_pulling=self.limit_crossings["pulling_arm"],
+        )
 
     def close(self) -> None:
         if self.client is not None:

@@ -10,37 +10,17 @@ of intact links and the camera's guide lines, and gives the knife's motion segme
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any
 
 import numpy as np
 
+from arms_cell.config.supervisor import SupervisorParams
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import R_INIT, PassageTrajectory, TrajectoryPoint, fit_quadratic
 from arms_cell.errors import ArmsCellError
 from arms_cell.model.robot import ArmModel
-from arms_cell.params import ParamSpec
-
-PREFIX = "supervisor"
-
-SUPERVISOR_SPECS: list[ParamSpec] = [
-    ParamSpec(f"{PREFIX}.depths", [0.35, 0.33, 0.31, 0.29, 0.27], "passage depths z_k (Table II), m", 0.0, 1.0),
-    ParamSpec(f"{PREFIX}.max_passages", 7, "passages at most (the last depth repeats)", 1, 100),
-    ParamSpec(f"{PREFIX}.cut_clearance", 0.001, "knife runs this far below each depth, m", 0.0, 0.02),
-    ParamSpec(f"{PREFIX}.table_clearance", 0.0005, "knife never goes closer to the table top, m", 0.0, 0.02),
-    ParamSpec(f"{PREFIX}.table_height", 0.27, "table top z, m", 0.0, 1.0),
-    ParamSpec(f"{PREFIX}.approach_height", 0.38, "knife height between passages, m", 0.0, 1.0),
-    ParamSpec(f"{PREFIX}.move_speed", 0.15, "speed of approach/descent/retreat moves, m/s", 1e-3, 2.0),
-    ParamSpec(f"{PREFIX}.min_move_duration", 0.4, "shortest approach/descent/retreat move, s", 0.01, 10.0),
-    ParamSpec(f"{PREFIX}.cut_speed", 0.08, "mean knife speed along the curve while cutting, m/s", 1e-3, 1.0),
-    ParamSpec(f"{PREFIX}.end_margin", 0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1),
-    ParamSpec(f"{PREFIX}.acquire_timeout", 1.0, "give up when no guide line comes for this long, s", 0.01, 60.0),
-    ParamSpec(f"{PREFIX}.start_delay", 0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0),
-]
-
 
 class Phase(str, Enum):
     WAIT = "wait"
@@ -105,7 +85,7 @@ def hold_segment(position: np.ndarray, rotation: np.ndarray) -> Segment:
 class Supervisor:
     """Runs the passages; call :meth:`update` every control period, then :meth:`target`."""
 
-    params: Mapping[str, Any]
+    params: SupervisorParams
     start_position: np.ndarray
     start_rotation: np.ndarray
     phase: Phase = Phase.WAIT
@@ -144,33 +124,33 @@ class Supervisor:
         """A straight move from where the knife is (its set point's orientation) to (p1, r1)."""
         here = self.segment.sample(t)
         move = LinearMove.at_speed(
-            self._knife, p1, here.rotation, r1, self.params[f"{PREFIX}.move_speed"],
-            self.params[f"{PREFIX}.min_move_duration"],
+            self._knife, p1, here.rotation, r1, self.params.move_speed,
+            self.params.min_move_duration,
         )
         self._enter(phase, t, move)
 
     def depth_of(self, passage: int) -> float:
         """Nominal depth of 1-based passage ``passage`` (the last depth repeats)."""
-        depths = self.params[f"{PREFIX}.depths"]
+        depths = self.params.depths
         return float(depths[min(passage, len(depths)) - 1])
 
     def knife_height(self, depth: float) -> float:
         """The knife runs just below the depth, but never closer to the table than its clearance."""
-        floor = self.params[f"{PREFIX}.table_height"] + self.params[f"{PREFIX}.table_clearance"]
-        return max(depth - self.params[f"{PREFIX}.cut_clearance"], floor)
+        floor = self.params.table_height + self.params.table_clearance
+        return max(depth - self.params.cut_clearance, floor)
 
     def plan(self, guide_line: np.ndarray, passage: int) -> tuple[PassageTrajectory, np.ndarray]:
         """Fit (7) to the line seen and time the passage (8)-(11); raises PassageRefused."""
         if guide_line is None or len(guide_line) < 3:
             raise PassageRefused(f"passage {passage}: guide line has {0 if guide_line is None else len(guide_line)} points, 3 needed")
         coeffs = fit_quadratic(guide_line)
-        margin = self.params[f"{PREFIX}.end_margin"]
+        margin = self.params.end_margin
         x_start, x_end = float(guide_line[0, 0]) - margin, float(guide_line[-1, 0]) + margin
         trajectory = PassageTrajectory.with_mean_speed(
-            coeffs, x_start, x_end, self.knife_height(self.depth_of(passage)), self.params[f"{PREFIX}.cut_speed"]
+            coeffs, x_start, x_end, self.knife_height(self.depth_of(passage)), self.params.cut_speed
         )
         if self.reach_check is not None:
-            approach = self.params[f"{PREFIX}.approach_height"]
+            approach = self.params.approach_height
             for s in np.linspace(0.0, trajectory.duration, 9):
                 point = trajectory.sample(s).position
                 for probe in (point, np.array([point[0], point[1], approach])):
@@ -190,7 +170,7 @@ class Supervisor:
         self._knife = np.asarray(knife_position, dtype=float)
         phase = self.phase
         segment_done = t >= self.segment.t_end
-        if phase is Phase.WAIT and t >= self.params[f"{PREFIX}.start_delay"]:
+        if phase is Phase.WAIT and t >= self.params.start_delay:
             self._enter(Phase.ACQUIRE, t)
         elif phase is Phase.ACQUIRE:
             self._acquire(t, links_intact, guide_line, guide_stamp)
@@ -207,12 +187,12 @@ class Supervisor:
             record.t_end = t
             record.links_after = links_intact
             end = self.planned.end
-            lift = np.array([end[0], end[1], self.params[f"{PREFIX}.approach_height"]])
+            lift = np.array([end[0], end[1], self.params.approach_height])
             self._move(t, Phase.RETREAT, lift, self.segment.sample(t).rotation)
         elif phase is Phase.RETREAT and segment_done:
             if links_intact == 0:
                 self._enter(Phase.DONE, t)
-            elif self.passage_index >= self.params[f"{PREFIX}.max_passages"]:
+            elif self.passage_index >= self.params.max_passages:
                 self.failure = f"{links_intact} links still intact after {self.passage_index} passages"
                 self._enter(Phase.FAILED, t)
             else:
@@ -225,7 +205,7 @@ class Supervisor:
             return
         fresh = guide_line is not None and guide_stamp >= self._phase_since
         if not fresh:
-            if t - self._phase_since > self.params[f"{PREFIX}.acquire_timeout"]:
+            if t - self._phase_since > self.params.acquire_timeout:
                 self.failure = f"no guide line for {t - self._phase_since:.2f} s before passage {self.passage_index + 1}"
                 self._enter(Phase.FAILED, t)
             return
@@ -244,5 +224,5 @@ class Supervisor:
             )
         )
         start = trajectory.start
-        above = np.array([start[0], start[1], self.params[f"{PREFIX}.approach_height"]])
+        above = np.array([start[0], start[1], self.params.approach_height])
         self._move(t, Phase.APPROACH, above, trajectory.sample(0.0).rotation)

@@ -23,7 +23,7 @@ import numpy as np
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.errors import ArmsCellError
-from arms_cell.supervisor.passages import Phase, Segment, hold_segment
+from arms_cell.supervisor.passages import Phase, Segment, Supervisor, hold_segment
 
 PHASES = list(Phase)
 MOVE, PASSAGE = 0, 1
@@ -65,6 +65,14 @@ def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment
         body = [PASSAGE, segment.t0, motion.duration, *motion.coeffs,
                 float(motion.start[0]), float(motion.end[0]), motion.depth]
     return head + [float(v) for v in body]
+
+
+def encode_decision(step: int, supervisor: Supervisor) -> list[float]:
+    """The supervisor's decision at ``step``: its phase, passage (0 before the first), the
+    passage's nominal depth (0 before the first) and the knife's segment."""
+    passage = supervisor.passage_index
+    depth = supervisor.depth_of(passage) if passage > 0 else 0.0
+    return encode(step, supervisor.phase, passage, depth, supervisor.segment)
 
 
 def decode(data: list[float] | np.ndarray) -> SupervisorTick:

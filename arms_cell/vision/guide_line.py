@@ -16,8 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import LinearNDInterpolator
 from scipy.spatial import Delaunay, QhullError
 
-from arms_cell.errors import ArmsCellError, ConfigError
-from arms_cell.vision._checks import is_finite_number, is_integer
+from arms_cell.errors import ArmsCellError
 
 #: A triangulation needs at least three nodes not on one line.
 MIN_SURFACE_NODES = 3
@@ -41,7 +40,8 @@ class GuideLineUnavailable(ArmsCellError):
 
 @dataclass(frozen=True)
 class GuideLineSampling:
-    """How a guide line is sampled along x.
+    """How a guide line is sampled along x (the cell's values are validated by
+    :class:`arms_cell.config.camera.CameraParams`).
 
     Attributes:
         samples: number of x samples over the line's extent (both ends included), ≥ 2.
@@ -57,19 +57,6 @@ class GuideLineSampling:
     spacing: float | None = None
     min_points: int = 5
     column_half_width: float = 0.01
-
-    def __post_init__(self) -> None:
-        if not is_integer(self.samples) or self.samples < 2:
-            raise ConfigError("samples", self.samples, "an integer >= 2")
-        if self.spacing is not None and not (is_finite_number(self.spacing) and self.spacing > 0):
-            raise ConfigError("spacing", self.spacing, "a finite number > 0 (m), or unset")
-        if not is_integer(self.min_points) or self.min_points < 3:
-            raise ConfigError("min_points", self.min_points, "an integer >= 3")
-        if self.spacing is None and self.min_points > self.samples:
-            raise ConfigError("min_points", self.min_points, f"at most samples = {self.samples}")
-        if not (is_finite_number(self.column_half_width) and self.column_half_width > 0):
-            allowed = "a finite number > 0 (m)"
-            raise ConfigError("column_half_width", self.column_half_width, allowed)
 
     def x_samples(self, x_lo: float, x_hi: float) -> NDArray[np.float64]:
         """Increasing x samples covering [x_lo, x_hi], both ends included (m)."""

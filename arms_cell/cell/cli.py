@@ -1,6 +1,6 @@
 """``experiment``: run the paper's experiment 1 or 2 in one process and write its summary.
 
-    experiment --experiment {1,2} --out DIR [--params-file FILE] [--gui]
+    experiment --experiment {1,2} --out DIR [--params-file FILE ...] [--set NAME=VALUE ...] [--gui]
 
 Writes DIR/summary.json (see README, "Outputs"); exits 0 when the muscles were separated,
 1 when the run ended without separation, 2 on a bad configuration.
@@ -13,9 +13,11 @@ import json
 import sys
 from pathlib import Path
 
+from arms_cell.cell.preflight import check_cell
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config.cli import add_parameter_arguments, parameters_of
 from arms_cell.errors import ArmsCellError
-from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
-from arms_cell.resources import share_path
+from arms_cell.exit_codes import ExitCode
 
 
 def write_summary(summary: dict, out: Path) -> Path:
@@ -43,22 +45,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--experiment", type=int, choices=(1, 2), default=2,
                         help="1: guide line fixed at each passage's start; 2: online visual correction")
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument("--params-file", default=None, help="ROS 2 parameter file (default config/cell.yaml)")
+    add_parameter_arguments(parser)
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
     args = parser.parse_args(argv)
-    path = args.params_file or str(share_path("config", "cell.yaml"))
     try:
-        params = load_cell_parameters(path, args.experiment)
-        cell = InProcessCell(params, gui=args.gui or params["sim.gui"])
+        params = parameters_of(args, args.experiment, node_name="experiment")
+        check_cell(params)
+        cell = InProcessCell(params, gui=args.gui or params.sim.gui)
     except ArmsCellError as exc:
         print(f"experiment: error: {exc}", file=sys.stderr)
-        return 2
+        return ExitCode.BAD_CONFIGURATION
+    print(f"experiment: {cell.scene.integration_note}")
     summary = cell.run()
-    summary["params_file"] = path
+    summary["params_files"] = list(args.params_file)
+    summary["params_set"] = list(args.assignments)
     written = write_summary(summary, args.out)
     print_summary(summary)
     print(f"summary: {written}")
-    return 0 if summary["separated"] else 1
+    return ExitCode.SEPARATED if summary["separated"] else ExitCode.NOT_SEPARATED
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from typing import Generic, TypeVar
 
 import numpy as np
 
-from arms_cell.params import ParamSpec
+from arms_cell.config.cell import CellParams
 from arms_cell.supervisor.segment_codec import SupervisorTick
 from arms_cell.vision.camera import frame_index
 
@@ -27,18 +27,6 @@ T = TypeVar("T")
 
 #: Periods between the supervisor's decision and its use by the controllers and the camera.
 SUPERVISOR_DELAY = 2
-
-#: How the sim node keeps (and breaks off) the lockstep.
-LOCKSTEP_SPECS = [
-    ParamSpec("lockstep.timeout", 10.0, "wall-clock wait for a command before the safe stop, s", 0.05, 600.0),
-    ParamSpec("lockstep.wait_for_nodes", ["cutting_controller", "pulling_controller", "supervisor", "vision"],
-              "nodes that must be up before the first state is published"),
-    ParamSpec("lockstep.start_grace", 1.0, "wall-clock pause after discovery before the first state, s", 0.0, 60.0),
-    ParamSpec("lockstep.hold_damping", 20.0, "rate at which the safe stop brakes every joint (q_ddot = -rate q_dot), 1/s",
-              0.0, 500.0),
-    ParamSpec("lockstep.hold_time", 0.5, "sim time of the safe stop before the node exits, s", 0.0, 60.0),
-]
-
 
 class CameraSchedule:
     """Which steps carry a camera frame (step k when frame_index(k dt) moved on, and step 0),
@@ -60,10 +48,10 @@ class CameraSchedule:
         return j if j >= 0 else None
 
 
-def camera_schedule(params: dict) -> CameraSchedule:
-    """The schedule of resolved parameters (camera.rate_hz, camera.latency, sim.control_period)."""
-    dt = params["sim.control_period"]
-    return CameraSchedule(params["camera.rate_hz"], dt, int(round(params["camera.latency"] / dt)))
+def camera_schedule(params: CellParams) -> CameraSchedule:
+    """The schedule of the cell's parameters (camera.rate_hz, camera.latency, sim.control_period)."""
+    dt = params.dt
+    return CameraSchedule(params.camera.rate_hz, dt, int(round(params.camera.latency / dt)))
 
 
 class StepHistory(Generic[T]):

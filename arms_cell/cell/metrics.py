@@ -13,10 +13,10 @@ and no arm holds 100 N on a sliding piece, which is no longer a steady state.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from arms_cell.config.cell import CellParams
 from arms_cell.supervisor.passages import Phase
 from arms_cell.supervisor.segment_codec import SupervisorTick
 
@@ -156,12 +156,12 @@ class RunTotals:
 
 
 def make_summary(
-    params: Mapping[str, Any], figures: RunFigures, totals: RunTotals, outcome: str, failure: str,
-    steps: int, dt: float, wall_time: float,
+    params: CellParams, figures: RunFigures, totals: RunTotals, outcome: str, failure: str,
+    steps: int, wall_time: float,
 ) -> dict[str, Any]:
     """The summary.json of a run (the same keys for the in-process runner and the graph)."""
-    online = bool(params["cutting_controller.online_correction"])
-    sim_time = steps * dt
+    online = params.cutting_controller.online_correction
+    sim_time = steps * params.dt
     return {
         "experiment": 2 if online else 1,
         "online_correction": online,
@@ -170,7 +170,7 @@ def make_summary(
         "failure": failure,
         **asdict(totals),
         "passages": figures.summary(),
-        "pulling_force_target_n": float(params["pulling_controller.desired_force"]),
+        "pulling_force_target_n": params.pulling_controller.desired_force,
         **figures.steady_force(),
         "knife_min_height_m": figures.knife_min_z,
         "sim_time_s": sim_time,

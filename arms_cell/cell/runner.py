@@ -1,6 +1,6 @@
 """The cell in one process: scene, camera, both controllers and the supervisor, in lockstep.
 
-Each control period k (t_k = k dt), with the timing of :mod:`arms_cell.timing` that the
+Each control period k (t_k = k dt), with the timing of :mod:`arms_cell.cell.timing` that the
 node graph realises with messages:
 
 1. both controllers answer the state at t_k, using the supervisor's decision of period
@@ -9,7 +9,8 @@ node graph realises with messages:
 3. the camera takes an image from the intact links at t_k when one is due, at the depth of
    the passage of the decision used in step 1 (the top of the surface before the first);
 4. the figures of the run take their sample at t_k;
-5. the scene advances to t_{k+1} under the torques of step 1.
+5. the scene advances to t_{k+1} under the torques of step 1; its cut and damage events carry
+   the passage of the decision used in step 1 (the one the knife executes).
 
 The supervisor's decision travels as the float64 vector of
 :mod:`arms_cell.supervisor.segment_codec` here too, so both runners plan the same motion.
@@ -18,48 +19,18 @@ The supervisor's decision travels as the float64 vector of
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from arms_cell.control.computed_torque import CUTTING_SPECS
-from arms_cell.control.impedance import PULLING_SPECS
-from arms_cell.control.tasks import CuttingArmTask, PullingArmTask
-from arms_cell.experiment.preflight import check_cell
-from arms_cell.experiment.metrics import RunFigures, RunTotals, StepSample, make_summary
-from arms_cell.model.arms import ARM_SPECS
-from arms_cell.params import ParamSpec, read_parameter_file, resolve
-from arms_cell.sim.scene import SCENE_SPECS, Scene
-from arms_cell.sim.tissue import TISSUE_SPECS, TissueParams
-from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Supervisor, knife_reach
-from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, encode
-from arms_cell.bag.recording import RECORDER_SPECS
-from arms_cell.timing import LOCKSTEP_SPECS, Decisions, GuideLineInbox, camera_schedule
-from arms_cell.vision.camera import CAMERA_SPECS, Camera, camera_params
-
-RUN_SPECS: list[ParamSpec] = [
-    ParamSpec("run.max_sim_time", 90.0, "stop the run after this much simulated time, s", 0.1, 3600.0),
-    ParamSpec("run.steady_speed", 0.01, "the pull is steady while the pulling tool is slower than this "
-              "(and off its travel stop), m/s",
-              0.0, 1.0),
-]
-
-#: Every parameter of the cell (the groups of config/cell.yaml).
-CELL_SPECS: list[ParamSpec] = (
-    ARM_SPECS + SCENE_SPECS + CAMERA_SPECS + CUTTING_SPECS + PULLING_SPECS + SUPERVISOR_SPECS
-    + TISSUE_SPECS + RUN_SPECS + LOCKSTEP_SPECS + RECORDER_SPECS
-)
-
-
-def load_cell_parameters(path: str | Path, experiment: int, node_name: str = "experiment") -> dict[str, Any]:
-    """All cell parameters from a ROS 2 parameter file, validated; ``experiment`` 1 or 2 sets
-    the online correction off or on (paper §IV)."""
-    params = resolve(CELL_SPECS, read_parameter_file(path, node_name), str(path))
-    params["cutting_controller.online_correction"] = experiment == 2
-    check_cell(params, str(path))
-    return params
+from arms_cell.cell.metrics import RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
+from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule
+from arms_cell.config.cell import CellParams
+from arms_cell.sim.scene import Scene
+from arms_cell.supervisor.passages import Supervisor, knife_reach
+from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, encode_decision
+from arms_cell.vision.camera import Camera
 
 
 class TickChannel:
@@ -69,32 +40,30 @@ class TickChannel:
         self._decode = TickDecoder()
 
     def send(self, step: int, supervisor: Supervisor) -> SupervisorTick:
-        passage = supervisor.passage_index
-        depth = supervisor.depth_of(passage) if passage > 0 else 0.0
-        return self._decode(encode(step, supervisor.phase, passage, depth, supervisor.segment))
+        return self._decode(encode_decision(step, supervisor))
 
 
 class InProcessCell:
     """The whole cell in this process; :meth:`run` returns the summary."""
 
-    def __init__(self, params: Mapping[str, Any], gui: bool = False) -> None:
-        self.params = dict(params)
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=gui)
+    def __init__(self, params: CellParams, gui: bool = False) -> None:
+        self.params = params
+        self.scene = Scene(params, gui=gui)
         self.dt = self.scene.dt
-        self.camera = Camera(camera_params(self.params))
-        q_cut = np.asarray(self.params["cutting_arm.initial_posture"])
-        q_pull = np.asarray(self.params["pulling_arm.initial_posture"])
-        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], self.params, q_cut, self.dt)
-        self.pulling = PullingArmTask(self.scene.models["pulling_arm"], self.params, q_pull)
+        self.camera = Camera(params.camera)
+        q_cut = np.asarray(params.cutting_arm.initial_posture)
+        q_pull = np.asarray(params.pulling_arm.initial_posture)
+        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut, self.dt)
+        self.pulling = PullingArmTask(self.scene.models["pulling_arm"], params.pulling_controller, q_pull)
         knife = self.scene.reading("cutting_arm")
-        self.supervisor = Supervisor(self.params, knife.tool_position, knife.tool_rotation,
+        self.supervisor = Supervisor(params.supervisor, knife.tool_position, knife.tool_rotation,
                                      reach_check=knife_reach(self.scene.models["cutting_arm"]))
         self.ticks = TickChannel()
         self.decisions = Decisions(self.ticks.send(-1, self.supervisor))
-        self.schedule = camera_schedule(self.params)
+        self.schedule = camera_schedule(params)
         self.lines = GuideLineInbox(self.schedule)
-        self.figures = RunFigures(self.scene.tissue.n_links, steady_speed=self.params["run.steady_speed"],
-                                  max_travel=self.params["pulling_controller.max_travel"])
+        self.figures = RunFigures(self.scene.tissue.n_links, steady_speed=params.run.steady_speed,
+                                  max_travel=params.pulling_controller.max_travel)
 
     def step(self) -> StepSample:
         scene, k, t = self.scene, self.scene.step_index, self.scene.time
@@ -114,13 +83,12 @@ class InProcessCell:
             self.pulling.travel(pull.tool_position), scene.tissue.n_intact, float(cut.tool_position[2]),
         )
         self.figures.add(sample)
-        scene.passage = tick.passage
-        scene.step(cutting.output.torque, pulling.torque)
+        scene.step(cutting.output.torque, pulling.torque, decision.passage)
         return sample
 
     def run(self) -> dict[str, Any]:
         """Run to the end (separated, failed, or out of time) and return the summary."""
-        max_steps = int(round(self.params["run.max_sim_time"] / self.dt))
+        max_steps = int(round(self.params.run.max_sim_time / self.dt))
         start = time.perf_counter()
         while not self.supervisor.finished and self.scene.step_index < max_steps:
             self.step()
@@ -138,4 +106,4 @@ class InProcessCell:
         )
         outcome = supervisor.phase.value if supervisor.finished else "timeout"
         return make_summary(self.params, self.figures, totals, outcome, supervisor.failure,
-                            self.scene.step_index, self.dt, wall_time)
+                            self.scene.step_index, wall_time)

@@ -9,24 +9,21 @@ makes, and fed to the same :class:`RunFigures`: both runners' summaries come fro
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from arms_cell.bag import BagError, read_bag
-from arms_cell.experiment.metrics import RunFigures, RunTotals, StepSample, make_summary
-from arms_cell.model.arms import load_arm
+from arms_cell.cell.metrics import RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.model.arms import load_arm
 from arms_cell.supervisor.segment_codec import TickDecoder
 
-NS_PER_S = 1_000_000_000
 NEEDED = [topics.SEGMENT.name, topics.GROUND_TRUTH.name, topics.WRENCH.name]
-
-
-def _step(stamp: Any, dt: float) -> int:
-    return (stamp.sec * NS_PER_S + stamp.nanosec) // int(round(dt * NS_PER_S))
 
 
 def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], Any]:
@@ -39,60 +36,58 @@ def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], Any]:
         elif message.topic in (topics.SEGMENT.name, topics.GROUND_TRUTH.name):
             streams[message.topic][int(msg.data[0])] = list(msg.data)
         else:
-            streams[message.topic][_step(msg.header.stamp, dt)] = msg
+            streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg
     return streams, last_state
 
 
-def samples(bag: Path, params: Mapping[str, Any]) -> tuple[list[StepSample], list[float] | None, Any]:
+def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTruth | None, Any]:
     """The run's samples in step order (steps present on every needed topic), the last
-    ground-truth vector, and the last supervisor state message."""
-    dt = params["sim.control_period"]
+    ground truth, and the last supervisor state message."""
+    dt = params.dt
     streams, last_state = _by_step(bag, dt)
     steps = sorted(set.intersection(*(set(s) for s in streams.values())))
-    direction = np.asarray(params["pulling_controller.force_direction"], dtype=float)
-    direction /= np.linalg.norm(direction)
-    _, reference = load_arm("pulling_arm", params).tool_pose(np.asarray(params["pulling_arm.initial_posture"]))
+    direction = params.pulling_controller.direction
+    pulling_arm = params.pulling_arm
+    _, reference = load_arm(pulling_arm).tool_pose(np.asarray(pulling_arm.initial_posture))
     out: list[StepSample] = []
     decode = TickDecoder()
     for k in steps:
         tick = decode(streams[topics.SEGMENT.name][k])
-        truth = streams[topics.GROUND_TRUTH.name][k]
+        truth = GroundTruth.decode(streams[topics.GROUND_TRUTH.name][k])
         wrench = streams[topics.WRENCH.name][k].wrench.force
-        position = np.array(truth[topics.GT_PULL_POSITION])
-        error = truth[topics.GT_ERROR]
+        position = np.array(truth.pulling_position)
         out.append(StepSample(
-            t=k * dt, tick=tick, guide_error=None if math.isnan(error) else error,
+            t=k * dt, tick=tick, guide_error=truth.guide_error_or_none,
             force_along_pull=float(np.array([wrench.x, wrench.y, wrench.z]) @ direction),
-            pulling_y=float(position[1]), pulling_speed=truth[topics.GT_PULL_SPEED],
-            pulling_travel=float((position - reference) @ direction), links_intact=int(truth[topics.GT_INTACT]),
-            knife_z=float(truth[topics.GT_KNIFE][2]),
+            pulling_y=float(position[1]), pulling_speed=truth.pulling_speed,
+            pulling_travel=float((position - reference) @ direction), links_intact=truth.links_intact,
+            knife_z=truth.knife_position[2],
         ))
     truths = streams[topics.GROUND_TRUTH.name]
-    return out, truths[max(truths)] if truths else None, last_state
+    return out, GroundTruth.decode(truths[max(truths)]) if truths else None, last_state
 
 
-def summary_from_bag(bag: str | Path, params: Mapping[str, Any], wall_time: float = math.nan) -> dict[str, Any]:
+def summary_from_bag(bag: str | Path, params: CellParams, wall_time: float = math.nan) -> dict[str, Any]:
     """summary.json of a recorded run (``params``: the cell's resolved parameters)."""
     bag = Path(bag)
     run, truth, state = samples(bag, params)
     if truth is None or not run:
         raise BagError(bag, f"no complete control period on {NEEDED}")
     first_truth = run[0].links_intact
-    figures = RunFigures(first_truth, steady_speed=params["run.steady_speed"],
-                         max_travel=params["pulling_controller.max_travel"])
+    figures = RunFigures(first_truth, steady_speed=params.run.steady_speed,
+                         max_travel=params.pulling_controller.max_travel)
     for sample in run:
         figures.add(sample)
     totals = RunTotals(
-        links_total=first_truth, links_cut=int(truth[topics.GT_CUT]), links_broken=int(truth[topics.GT_BROKEN]),
-        links_intact=int(truth[topics.GT_INTACT]), muscle_damage=int(truth[topics.GT_DAMAGE]),
-        muscle_damage_max_depth_m=float(truth[topics.GT_DAMAGE_DEPTH]),
-        torque_clamps={"cutting_arm": int(truth[topics.GT_CLAMP_CUT]), "pulling_arm": int(truth[topics.GT_CLAMP_PULL])},
-        joint_limit_crossings={"cutting_arm": int(truth[topics.GT_LIMIT_CUT]),
-                               "pulling_arm": int(truth[topics.GT_LIMIT_PULL])},
+        links_total=first_truth, links_cut=truth.links_cut, links_broken=truth.links_broken,
+        links_intact=truth.links_intact, muscle_damage=truth.damage_events,
+        muscle_damage_max_depth_m=truth.damage_max_depth,
+        torque_clamps={"cutting_arm": truth.torque_clamps_cutting, "pulling_arm": truth.torque_clamps_pulling},
+        joint_limit_crossings={"cutting_arm": truth.limit_crossings_cutting,
+                               "pulling_arm": truth.limit_crossings_pulling},
     )
     values = {kv.key: kv.value for kv in state.status[0].values} if state is not None else {}
     outcome = values.get("phase", "unknown")
     if outcome not in ("done", "failed"):
         outcome = "timeout" if outcome != "unknown" else outcome
-    return make_summary(params, figures, totals, outcome, values.get("failure", ""),
-                        int(truth[topics.GT_STEP]), params["sim.control_period"], wall_time)
+    return make_summary(params, figures, totals, outcome, values.get("failure", ""), truth.step, wall_time)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from arms_cell.config.control import CuttingControllerParams, PullingControllerParams
 from arms_cell.control.cartesian import HoldTarget, TorqueOutput
 from arms_cell.control.computed_torque import ComputedTorqueController
 from arms_cell.control.impedance import ImpedanceController
@@ -29,7 +30,7 @@ class CuttingCommand:
 class CuttingArmTask:
     """Computed torque on the supervisor's segment, with the online correction while cutting."""
 
-    def __init__(self, model: ArmModel, params: dict, q_rest: np.ndarray, dt: float) -> None:
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray, dt: float) -> None:
         self.model = model
         self.controller = ComputedTorqueController(model, params, q_rest)
         self.dt = dt
@@ -50,7 +51,7 @@ class CuttingArmTask:
 class PullingArmTask:
     """Impedance at the set force around the attachment pose, while the run lasts; then hold."""
 
-    def __init__(self, model: ArmModel, params: dict, q_rest: np.ndarray) -> None:
+    def __init__(self, model: ArmModel, params: PullingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.controller = ImpedanceController(model, params, q_rest)
         rotation, position = model.tool_pose(q_rest)
