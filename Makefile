@@ -9,7 +9,7 @@ SOURCES := $(shell find arms_cell config urdf resource -type f -not -name '*.pyc
 SHELL := /bin/bash
 OUT ?= out
 
-.PHONY: setup run test urdf clean
+.PHONY: setup run test urdf config clean
 
 setup: $(BUILD_STAMP)
 
@@ -31,6 +31,9 @@ test: setup
 
 urdf: $(REQUIREMENTS_STAMP)
 	$(VENV)/bin/python -m arms_cell.model.urdf_gen
+
+config: $(REQUIREMENTS_STAMP)
+	$(VENV)/bin/python -m arms_cell.config.document --write
 
 clean:
 	rm -rf build install log

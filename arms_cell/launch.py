@@ -52,7 +52,7 @@ class Interrupted(Exception):
 class RunEnd(enum.Enum):
     """How the launcher's watch of a run ended."""
 
-    FINISHED = "finished"  #: the supervisor is done or failed, or run.max_sim_time was reached
+    FINISHED = "finished"  #: the sim ended the run: the supervisor is done or failed, or run.max_sim_time
     WALL_TIMEOUT = "wall timeout"  #: --timeout seconds of wall time went by first
     NODE_FAILED = "node failed"  #: a node ended on its own
 
@@ -83,6 +83,7 @@ class Progress:
     sim_time: str = "0"
     rtf: str = "?"
     failure: str = ""
+    sim_ended: bool = False  # the sim holds the last state of the run (it ends it itself)
     last_print: float = field(default=0.0)
 
 
@@ -239,7 +240,7 @@ class Launcher:
                 self.finish_recording(monitor, pause=False)
                 self.stop()
                 return RunEnd.NODE_FAILED
-            if self.progress.phase in ("done", "failed") or float(self.progress.sim_time) >= params.run.max_sim_time:
+            if self.progress.sim_ended:
                 print()
                 self.finish_recording(monitor, pause=True)
                 self.stop()

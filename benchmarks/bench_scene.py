@@ -11,38 +11,27 @@ resolutions. Cell: the in-process runner of experiment 2 (scene + camera + both 
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 
 import numpy as np
 
-from arms_cell.cell.runner import InProcessCell, load_cell_parameters
-from arms_cell.resources import share_path
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config import CellParams, load_cell_params
 from arms_cell.sim.scene import Scene
-from arms_cell.sim.tissue import Tissue, TissueParams
 
 MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6)]  # nodes per muscle (x, y, z); 16x6x5 is the default
 
 
-def tissue_params(params: dict, mesh: tuple[int, int, int]) -> TissueParams:
-    """The configured tissue at another resolution, with a stable substep dividing the period."""
-    flat = dict(params)
-    flat.update(zip(("tissue.mesh.nodes_x", "tissue.mesh.nodes_y", "tissue.mesh.nodes_z"), mesh))
-    flat["tissue.integration.max_substep"] = 1e-5
-    probe = Tissue(TissueParams.from_parameters(flat))
-    period = params["sim.control_period"]
-    flat["tissue.integration.max_substep"] = period / math.ceil(period / (0.9 * probe.stable_substep))
-    return TissueParams.from_parameters(flat)
-
-
-def bench_scene(params: dict, mesh: tuple[int, int, int], periods: int) -> tuple[int, float]:
-    scene = Scene(params, tissue_params(params, mesh))
+def bench_scene(mesh: tuple[int, int, int], periods: int) -> tuple[int, float]:
+    """The scene on this mesh (the substep is chosen for it); nodes and median s per period."""
+    params = load_cell_params(assignments=[f"tissue.mesh.nodes_{axis}={n}" for axis, n in zip("xyz", mesh)])
+    scene = Scene(params)
     torques = {arm: model.gravity(scene.reading(arm).q) for arm, model in scene.models.items()}
     costs = []
     for _ in range(periods):
         start = time.perf_counter()
-        scene.step(torques["cutting_arm"], torques["pulling_arm"])
+        scene.step(torques["cutting_arm"], torques["pulling_arm"], passage=0)
         costs.append(time.perf_counter() - start)
     nodes = scene.tissue.n_nodes
     scene.close()
@@ -53,12 +42,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--periods", type=int, default=3000)
     args = parser.parse_args()
-    params = load_cell_parameters(share_path("config", "cell.yaml"), 2)
-    period = params["sim.control_period"]
+    params = CellParams()
+    period = params.dt
     print(f"scene alone (arms + tissue + cutting), control period {period * 1e3:g} ms, median of {args.periods}")
     print(f"{'mesh':>10} {'nodes':>6} {'ms/period':>10} {'real-time x':>12}")
     for mesh in MESHES:
-        nodes, cost = bench_scene(params, mesh, args.periods)
+        nodes, cost = bench_scene(mesh, args.periods)
         print(f"{'x'.join(map(str, mesh)):>10} {nodes:6d} {cost * 1e3:10.3f} {period / cost:12.2f}")
     cell = InProcessCell(params)
     for _ in range(500):  # past the start-up

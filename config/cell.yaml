@@ -1,133 +1,254 @@
-# Parameters of the whole cell, in the ROS 2 parameter-file layout. Every node (and the
-# in-process runner) reads "/**"; each declares the groups it uses. Ranges and meanings are
-# in README ("Parameters") and in the ParamSpec lists of the modules named below.
+# Every parameter of the cell at its default, in the ROS 2 parameter-file layout.
+# Generated from the specs in arms_cell/config by `make config`: do not edit; a test checks it.
+# Copy the lines you want to change into a file of yours and pass it with --params-file
+# (to `cell`, `experiment` or a node's --ros-args): the values it does not name keep these.
+# Each value's comment gives its meaning, unit and allowed values (README, "Parameters").
 /**:
   ros__parameters:
-    cutting_arm:                       # arms_cell/model/arms.py
-      urdf: lwr4_knife.urdf            # under share/arms_cell/urdf unless absolute
+    cutting_arm:
+      # URDF file (absolute, or relative to share/arms_cell/urdf) (string)
+      urdf: lwr4_knife.urdf
+      # tool frame name in the URDF (string)
       tool_frame: knife_tip
-      base_position: [0.0, 0.0, 0.0]   # m, world frame (paper: world origin)
-      base_rpy: [0.0, 0.0, 0.0]        # rad
-      # knife at (0.22, 0.19, 0.38) m pointing down (R_init of eq. (12))
+      # base position in the world, m (list of number of length 3 in [-2, 2])
+      base_position: [0.0, 0.0, 0.0]
+      # base roll-pitch-yaw, rad (list of number of length 3 in [-3.14159, 3.14159])
+      base_rpy: [0.0, 0.0, 0.0]
+      # joint positions at start, rad (list of number of length 7 in [-3.14159, 3.14159])
       initial_posture: [0.6135, 0.2118, 0.0738, 1.4989, 0.0162, -1.8539, 0.6902]
     pulling_arm:
+      # URDF file (absolute, or relative to share/arms_cell/urdf) (string)
       urdf: lwr4_gripper.urdf
+      # tool frame name in the URDF (string)
       tool_frame: gripper_tip
-      base_position: [0.0, 0.4, 0.0]   # m (paper: [0, 0.4, 0])
+      # base position in the world, m (list of number of length 3 in [-2, 2])
+      base_position: [0.0, 0.4, 0.0]
+      # base roll-pitch-yaw, rad (list of number of length 3 in [-3.14159, 3.14159])
       base_rpy: [0.0, 0.0, 0.0]
-      # gripper at the attachment point (0.40, 0.28, 0.35) m, pointing down
+      # joint positions at start, rad (list of number of length 7 in [-3.14159, 3.14159])
       initial_posture: [-0.3637, -0.0778, 0.0791, 1.3616, -0.0062, -1.7025, -0.2857]
-    run:                               # arms_cell/experiment/runner.py
-      max_sim_time: 90.0               # s, the run stops here if not finished
-      steady_speed: 0.01               # m/s, the pull counts as steady below this tool speed
-    sim:                               # arms_cell/sim/scene.py
-      control_period: 0.001            # s (1 kHz)
+    run:
+      # stop the run after this much simulated time, s (number in [0.1, 3600])
+      max_sim_time: 90.0
+      # the pull is steady while the pulling tool is slower than this (and off its travel stop), m/s (number in [0, 1])
+      steady_speed: 0.01
+    sim:
+      # control period = sim step, s (number in [0.0001, 0.01])
+      control_period: 0.001
+      # gravity along -z for the arms, m/s^2 (number in [0, 20])
       gravity: 9.81
-      table_size: [0.6, 0.6, 0.05]     # m
-      table_center_xy: [0.40, 0.20]    # m
-      gui: false                       # the PyBullet window (sim node, experiment --gui)
-      marker_period: 0.1               # s between /sim/link_markers and /sim/status
-      clock_period: 0.01               # s between /clock messages
-    lockstep:                          # arms_cell/timing.py (sim node)
-      timeout: 10.0                    # s of wall time without a command before the safe stop
+      # table box (x, y, thickness), m (list of number of length 3 in [0.01, 5])
+      table_size: [0.6, 0.6, 0.05]
+      # table centre in the world, m (list of number of length 2 in [-2, 2])
+      table_center_xy: [0.4, 0.2]
+      # show the PyBullet window (sim node, experiment --gui) (bool)
+      gui: false
+      # sim time between link markers and status, s (number in [0.001, 10])
+      marker_period: 0.1
+      # sim time between /clock messages, s (node clocks tick at this rate; the lockstep itself runs on message stamps) (number in [0.0001, 1])
+      clock_period: 0.01
+    lockstep:
+      # wall-clock wait for a command before the safe stop, s (number in [0.05, 600])
+      timeout: 10.0
+      # nodes that must be up before the first state is published (list of string)
       wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]
-      start_grace: 1.0                 # s after discovery before t = 0
-      hold_damping: 20.0               # 1/s: the safe stop brakes each joint, q_ddot = -20 q_dot
-      hold_time: 0.5                   # s of sim time of the safe stop
-    camera:                            # arms_cell/vision/camera.py
-      noise_sigma: 0.0002              # m per coordinate
+      # wall-clock pause after discovery before the first state, s (number in [0, 60])
+      start_grace: 1.0
+      # rate at which the safe stop brakes every joint (q_ddot = -rate q_dot), 1/s (number in [0, 500])
+      hold_damping: 20.0
+      # sim time of the safe stop before the node exits, s (number in [0, 60])
+      hold_time: 0.5
+    camera:
+      # Gaussian noise on each coordinate of each point, m (number in [0, 0.05])
+      noise_sigma: 0.0002
+      # image rate, Hz (number in [0.1, 1000])
       rate_hz: 30.0
-      latency: 0.01                    # s from image to usable guide line
+      # time from an image to its guide line being usable, s (number in [0, 1])
+      latency: 0.01
+      # seed of the noise generator (integer in [0, 2.14748e+09])
       seed: 7
+      # points per guide line (x samples over the line's extent, ends included) (integer in [2, 10000])
       samples: 40
+      # fewer points than this: no guide line (a quadratic needs 3) (integer in [3, 10000])
       min_points: 5
-      column_half_width: 0.012         # m (links are 20 mm apart in x)
-    cutting_controller:                # arms_cell/control/computed_torque.py
-      kp_position: 900.0               # 1/s^2
-      kd_position: 60.0                # 1/s
+      # x half-width of a column when finding the top of the surface, m (number in [0.0001, 0.1])
+      column_half_width: 0.012
+    cutting_controller:
+      # null-space damping of the secondary task Z, 1/s (number in [0, 1000])
+      null_damping: 10.0
+      # null-space pull toward the initial posture, 1/s^2 (number in [0, 10000])
+      null_stiffness: 0.0
+      # damping of the pseudo-inverse J+ (in the units of J) (number in [0, 1])
+      pinv_damping: 0.001
+      # K_p, translation, 1/s^2 (number in [0, 1e+06])
+      kp_position: 900.0
+      # K_d, translation, 1/s (number in [0, 10000])
+      kd_position: 60.0
+      # K_p, rotation, 1/s^2 (number in [0, 1e+06])
       kp_orientation: 400.0
+      # K_d, rotation, 1/s (number in [0, 10000])
       kd_orientation: 40.0
-      online_correction: true          # experiment 2; experiment 1 sets false
-      correction_time_constant: 0.02   # s
-      max_correction: 0.05             # m
-      correction_lookahead: 0.02       # m ahead of the knife
+      # eqs. (18)-(19) on (experiment 2) or off (experiment 1) (bool)
+      online_correction: true
+      # low-pass filter of Delta y, s (number in [0, 10])
+      correction_time_constant: 0.02
+      # bound on |Delta y|, m (number in [0, 0.5])
+      max_correction: 0.05
+      # Delta y is measured this far ahead of the knife in x, m (number in [0, 0.2])
+      correction_lookahead: 0.02
+    pulling_controller:
+      # null-space damping of the secondary task Z, 1/s (number in [0, 1000])
       null_damping: 10.0
+      # null-space pull toward the initial posture, 1/s^2 (number in [0, 10000])
       null_stiffness: 0.0
+      # damping of the pseudo-inverse J+ (in the units of J) (number in [0, 1])
       pinv_damping: 0.001
-    pulling_controller:                # arms_cell/control/impedance.py
-      desired_force: 100.0             # N (paper: 100 N)
-      force_direction: [0.0, 1.0, 0.0] # away from the valley
-      inertia: 4.0                     # kg
-      damping: 250.0                   # N s/m
-      stiffness: 3000.0                # N/m across the pull
+      # pulling force |h^d|, N (number in [0, 300])
+      desired_force: 100.0
+      # pulling direction (world; normalised, non-zero) (list of number of length 3 in [-1, 1])
+      force_direction: [0.0, 1.0, 0.0]
+      # desired inertia M (lambda = 1/M), kg (number in [0.01, 1000])
+      inertia: 4.0
+      # desired damping D, N s/m (number in [0, 100000])
+      damping: 250.0
+      # desired stiffness K across the pull, N/m (number in [0, 1e+06])
+      stiffness: 3000.0
+      # k_f, force error gain (dimensionless) (number in [0, 100])
       force_gain: 1.0
+      # K for orientation, N m/rad (number in [0, 100000])
       rotation_stiffness: 200.0
+      # D for orientation, N m s/rad (number in [0, 10000])
       rotation_damping: 20.0
+      # M for orientation, kg m^2 (number in [0.0001, 1000])
       rotation_inertia: 0.2
-      max_travel: 0.12                 # m
-      travel_stiffness: 5000.0         # N/m
-      null_damping: 10.0
-      null_stiffness: 0.0
-      pinv_damping: 0.001
-    supervisor:                        # arms_cell/supervisor/passages.py
-      depths: [0.35, 0.33, 0.31, 0.29, 0.27]   # m, Table II
+      # travel along the pull before the stop spring, m (number in [0, 1])
+      max_travel: 0.12
+      # stop-spring stiffness beyond max_travel, N/m (number in [0, 1e+06])
+      travel_stiffness: 5000.0
+    supervisor:
+      # passage depths z_k (Table II), m (list of number in [0, 1])
+      depths: [0.35, 0.33, 0.31, 0.29, 0.27]
+      # passages at most (the last depth repeats) (integer in [1, 100])
       max_passages: 7
-      cut_clearance: 0.001             # m below each depth
-      table_clearance: 0.0005          # m above the table, always
+      # knife runs this far below each depth, m (number in [0, 0.02])
+      cut_clearance: 0.001
+      # knife never goes closer to the table top, m (number in [0, 0.02])
+      table_clearance: 0.0005
+      # table top z, m (number in [0, 1])
       table_height: 0.27
-      approach_height: 0.38            # m
-      move_speed: 0.15                 # m/s
-      min_move_duration: 0.4           # s
-      cut_speed: 0.08                  # m/s along the curve
-      end_margin: 0.006                # m
-      acquire_timeout: 1.0             # s
-      start_delay: 0.3                 # s
-    tissue:                            # arms_cell/sim/tissue.py
-      backend: lattice               # or pybullet: PyBullet's Neo-Hookean soft bodies (bullet_tissue.py, slow)
-      gravity: 9.81                  # m/s^2, along -z
-      table_friction: 0.3            # Coulomb mu between muscle and table
-      geometry:                      # world frame, m
-        table_height: 0.27           # z of the table top (paper: 270 mm)
-        height: 0.08                 # muscle height, top at z = 0.35 (paper: 80 mm to cut)
+      # knife height between passages, m (number in [0, 1])
+      approach_height: 0.38
+      # speed of approach/descent/retreat moves, m/s (number in [0.001, 2])
+      move_speed: 0.15
+      # shortest approach/descent/retreat move, s (number in [0.01, 10])
+      min_move_duration: 0.4
+      # mean knife speed along the curve while cutting, m/s (number in [0.001, 1])
+      cut_speed: 0.08
+      # passage runs this far beyond the line's ends (in x), m (number in [0, 0.1])
+      end_margin: 0.006
+      # give up when no guide line comes for this long, s (number in [0.01, 60])
+      acquire_timeout: 1.0
+      # time for the pull to build up before the first passage, s (number in [0, 60])
+      start_delay: 0.3
+    tissue:
+      # what integrates the muscles: the project's mass-spring lattice or PyBullet's Neo-Hookean FEM soft bodies (string one of ['lattice', 'pybullet'])
+      backend: lattice
+      # gravity along -z, m/s^2 (number in [0, 100])
+      gravity: 9.81
+      # Coulomb friction coefficient mu with the table (number in [0, 10])
+      table_friction: 0.3
+      geometry:
+        # z of the table top (paper: 270 mm), m (number in [-1, 3])
+        table_height: 0.27
+        # muscle height H (top at table_height + H), m (number in [0.005, 1])
+        height: 0.08
+        # muscle start along x, m (number in [-3, 3])
         x_min: 0.25
+        # muscle end along x, m (number in [-3, 3])
         x_max: 0.55
-        outer_y_a: 0.10              # muscle A's outer face, held fixed
-        outer_y_b: 0.30              # muscle B's outer face, free
-        # cutting surface y_s(x, z) = surface_y + c (x - surface_x)^2 + lean (z_top - z)
-        surface_y: 0.20
-        surface_x: 0.40
-        surface_curvature: 1.0       # c, 1/m
-        surface_lean: -0.1           # m of y per m of depth
-        gap: 0.004                   # rest gap between the faces = link rest length
-      mesh:                          # nodes per muscle; 16 x 6 x 5 x 2 = 960 nodes
+        # y of muscle A's fixed outer face, m (number in [-3, 3])
+        outer_y_a: 0.1
+        # y of muscle B's free outer face, m (number in [-3, 3])
+        outer_y_b: 0.3
+        # y_s at x = surface_x on the top, m (number in [-3, 3])
+        surface_y: 0.2
+        # x of the vertex of the guide line, m (number in [-3, 3])
+        surface_x: 0.4
+        # c in y_s, 1/m (number in [-20, 20])
+        surface_curvature: 1.0
+        # dy_s per metre of depth, m/m (number in [-2, 2])
+        surface_lean: -0.1
+        # rest gap between the two faces (link length), m (number in [0.0001, 0.05])
+        gap: 0.004
+      mesh:
+        # nodes along x (integer in [2, 400])
         nodes_x: 16
+        # nodes across each muscle (y) (integer in [2, 100])
         nodes_y: 6
-        nodes_z: 5                   # levels at z = 0.27, 0.29, ..., 0.35 (Table II depths)
+        # nodes over the height (z); 5 puts levels at the depths of Table II (integer in [2, 100])
+        nodes_z: 5
       material:
-        density: 1050.0              # kg/m^3
-        young_modulus: 5.0e+4         # Pa; Poisson's ratio is 1/4 (central-force lattice)
-        stiffness_damping: 5.0e-4    # s, beta: spring damping c = beta k
-        mass_damping: 20.0           # 1/s, alpha: node drag -alpha m v
-        gravity_preload: true        # the nominal geometry is the equilibrium under gravity
+        # density rho, kg/m^3 (number in [1, 100000])
+        density: 1050.0
+        # Young's modulus E (nu = 1/4), Pa (number in [10, 1e+09])
+        young_modulus: 50000.0
+        # beta, spring damping c = beta k, s (number in [0, 1])
+        stiffness_damping: 0.0005
+        # alpha, drag -alpha m v, 1/s (number in [0, 10000])
+        mass_damping: 20.0
+        # start in equilibrium under gravity (bool)
+        gravity_preload: true
       aponeurosis:
-        stiffness_per_area: 2.0e+6    # N/m per m^2 of cutting surface (612 N/m per link here)
-        damping_per_area: 2.0e+3      # N s/m per m^2
-        break_stress: 1.0e+5          # Pa: a link breaks above this x its area (31 N here)
-        stride_x: 1                  # a link at every n-th face node along x
-        stride_z: 1                  # ... and along z
+        # link stiffness per m^2 of surface, N/m^3 (number in [0, 1e+10])
+        stiffness_per_area: 2000000.0
+        # link damping per m^2 of surface, N s/m^3 (number in [0, 1e+08])
+        damping_per_area: 2000.0
+        # tension per m^2 that breaks a link, Pa (number in [1, 1e+12])
+        break_stress: 100000.0
+        # a link at every n-th face node along x (integer in [1, 400])
+        stride_x: 1
+        # a link at every n-th face node along z (integer in [1, 100])
+        stride_z: 1
       attachment:
-        point: [0.40, 0.28, 0.35]    # m, on top of muscle B
-        radius: 0.025                # m, muscle-B nodes within it are gripped (8 here)
-        stiffness: 1.0e+4             # N/m, tool-object coupling (total)
-        damping: 10.0                # N s/m (total)
+        # pulling-tool attachment on muscle B, m (list of number of length 3 in [-3, 3])
+        point: [0.4, 0.28, 0.35]
+        # muscle-B nodes within this distance are gripped, m (number in [0.0001, 0.5])
+        radius: 0.025
+        # tool-object coupling stiffness (total, split over the gripped nodes by mass), N/m (number in [1, 1e+08])
+        stiffness: 10000.0
+        # tool-object coupling damping (total), N s/m (number in [0, 100000])
+        damping: 10.0
       cutting:
-        tolerance: 0.005             # m, d of conditions (4)-(6)
-        edge_allowance: 0.001        # m, e of (3): z_c <= min(z1, z2) + e (links on the table)
-        damage_tolerance: 0.002      # m, knife depth into a muscle counted as damage
+        # d of conditions (4)-(6), m (number in [1e-05, 0.1])
+        tolerance: 0.005
+        # e of condition (3): tip height above a link that still cuts it, m (number in [0, 0.02])
+        edge_allowance: 0.001
+        # knife depth into a muscle counted as damage, m (number in [0, 0.1])
+        damage_tolerance: 0.002
       integration:
-        max_substep: 5.0e-4          # s, 2 substeps per 1 ms period (stable below 0.58 ms)
-        kernel: numba                # or numpy (10x slower, reference)
-      pybullet:                      # backend pybullet only
-        contact_radius: 1.0e-4       # m, half size of each node's rigid carrier (rests this far above the table)
-        contact_erp: 0.9             # PyBullet contactERP (at 0.2 the carriers sink into the table)
-        settle_time: 1.0             # s under gravity before t = 0 (Neo-Hookean bodies cannot be preloaded)
+        # longest explicit substep h, s (shortened to the stable step where needed) (number in [1e-06, 0.01])
+        max_substep: 0.0005
+        # lattice stepping kernel (string one of ['numba', 'numpy'])
+        kernel: numba
+      pybullet:
+        # half size of the rigid carrier of each node (nodes rest this far above the table), m (number in [1e-06, 0.01])
+        contact_radius: 0.0001
+        # PyBullet's contactERP for the world (carriers on the table; at its default 0.2 they sink into it) (number in [0.01, 1])
+        contact_erp: 0.9
+        # settling under gravity before t = 0 (stands in for gravity_preload), s (number in [0, 10])
+        settle_time: 1.0
+    recorder:
+      # bag directory to create (required); must not hold a bag (string)
+      output: ''
+      # topics to record, from the cell's topic table (list of string one of ['/clock', '/cutting_arm/joint_states', '/pulling_arm/joint_states', '/cutting_arm/tool_pose', '/pulling_arm/tool_pose', '/pulling_arm/wrench', '/sim/link_nodes', '/sim/link_markers', '/sim/ground_truth', '/sim/events', '/sim/status', '/vision/guide_line', '/cutting_arm/effort_command', '/pulling_arm/effort_command', '/cutting_arm/desired_path', '/cutting_arm/tracking_error', '/supervisor/segment', '/supervisor/state'])
+      topics: [/clock, /cutting_arm/joint_states, /pulling_arm/joint_states, /cutting_arm/tool_pose, /pulling_arm/tool_pose, /pulling_arm/wrench, /sim/link_nodes, /sim/link_markers, /sim/ground_truth, /sim/events, /sim/status, /vision/guide_line, /cutting_arm/effort_command, /pulling_arm/effort_command, /cutting_arm/desired_path, /cutting_arm/tracking_error, /supervisor/segment, /supervisor/state]
+      # chunk compression (string one of ['zstd', 'lz4', 'none'])
+      compression: zstd
+      # keep-last depth of each subscription (integer in [1, inf])
+      qos_depth: 10000
+      # uncompressed bytes per MCAP chunk (integer in [1, inf])
+      chunk_size: 1048576
+      # longest wall-clock time (s) a message waits in an unfinished chunk (number in [0.001, inf])
+      flush_period: 1.0
+      # parameter file of the run, kept in the bag's metadata (custom_data 'arms_cell.params_yaml') so the bag alone can be analysed; empty: none (string)
+      params_file: ''

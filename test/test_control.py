@@ -2,26 +2,25 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from arms_cell.control.cartesian import HoldTarget, damped_pinv
-from arms_cell.control.computed_torque import CUTTING_SPECS, ComputedTorqueController, VisualCorrection, guide_y_at
-from arms_cell.control.impedance import PULLING_SPECS, ImpedanceController
+from arms_cell.config import CellParams
+from arms_cell.control.computed_torque import ComputedTorqueController, VisualCorrection, guide_y_at
+from arms_cell.control.impedance import ImpedanceController
 from arms_cell.control.trajectory import PassageTrajectory
-from arms_cell.model.arms import ARM_SPECS, load_arm
-from arms_cell.params import read_parameter_file, resolve
-from arms_cell.resources import share_path
+from arms_cell.model.arms import load_arm
 
 DT = 1e-3
 
 
 @pytest.fixture(scope="module")
-def cell_params() -> dict:
-    path = share_path("config", "cell.yaml")
-    return resolve(ARM_SPECS + CUTTING_SPECS + PULLING_SPECS, read_parameter_file(path, "experiment"),
-                   allow_unknown=True)
+def cell_params() -> CellParams:
+    return CellParams()
 
 
 def step(model, q, v, tau, wrench=None):
@@ -34,14 +33,14 @@ def step(model, q, v, tau, wrench=None):
 
 
 def test_computed_torque_tracks_a_passage_in_free_space(cell_params) -> None:
-    model = load_arm("cutting_arm", cell_params)
-    q = np.array(cell_params["cutting_arm.initial_posture"])
+    model = load_arm(cell_params.cutting_arm)
+    q = np.array(cell_params.cutting_arm.initial_posture)
     v = np.zeros(7)
     _, p0 = model.tool_pose(q)
     # a curved passage starting under the knife: y = y0 + (x - x0)^2, at the knife's height
     coeffs = np.array([p0[1] + p0[0] ** 2, -2 * p0[0], 1.0])  # [a0, a1, a2]
     trajectory = PassageTrajectory(coeffs, p0[0], p0[0] + 0.25, p0[2], 4.0)
-    controller = ComputedTorqueController(model, cell_params, q)
+    controller = ComputedTorqueController(model, cell_params.cutting_controller, q)
     errors = []
     for k in range(int(4.5 / DT)):
         target = trajectory.sample(k * DT)
@@ -55,8 +54,8 @@ def test_computed_torque_tracks_a_passage_in_free_space(cell_params) -> None:
 
 
 def test_null_space_damping_reduces_self_motion(cell_params) -> None:
-    model = load_arm("cutting_arm", cell_params)
-    q0 = np.array(cell_params["cutting_arm.initial_posture"])
+    model = load_arm(cell_params.cutting_arm)
+    q0 = np.array(cell_params.cutting_arm.initial_posture)
     jac = model.jacobian(q0)
     projector = np.eye(7) - damped_pinv(jac, 0.0) @ jac
     v0 = projector @ np.ones(7)
@@ -65,7 +64,7 @@ def test_null_space_damping_reduces_self_motion(cell_params) -> None:
     hold = HoldTarget(position, rotation)
     residual = {}
     for damping in (0.0, 10.0):
-        params = dict(cell_params, **{"cutting_controller.null_damping": damping})
+        params = dataclasses.replace(cell_params.cutting_controller, null_damping=damping)
         controller = ComputedTorqueController(model, params, q0)
         q, v = q0.copy(), v0.copy()
         for _ in range(int(0.5 / DT)):
@@ -77,11 +76,11 @@ def test_null_space_damping_reduces_self_motion(cell_params) -> None:
 
 
 def test_impedance_reaches_the_set_force_against_a_spring(cell_params) -> None:
-    model = load_arm("pulling_arm", cell_params)
-    q = np.array(cell_params["pulling_arm.initial_posture"])
+    model = load_arm(cell_params.pulling_arm)
+    q = np.array(cell_params.pulling_arm.initial_posture)
     v = np.zeros(7)
     rotation, anchor = model.tool_pose(q)
-    controller = ImpedanceController(model, cell_params, q)
+    controller = ImpedanceController(model, cell_params.pulling_controller, q)
     controller.pulling = True
     k_env = 4000.0  # N/m, spring from the anchor to the tool: h = k (p - anchor)
     reference = HoldTarget(anchor.copy(), rotation)

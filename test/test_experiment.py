@@ -9,16 +9,23 @@ import sys
 import numpy as np
 import pytest
 
-from arms_cell.cell.runner import InProcessCell, load_cell_parameters
-from arms_cell.resources import share_path
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config import load_cell_params
+from arms_cell.config.files import write_parameter_file
 
-CONFIG = share_path("config", "cell.yaml")
 WALL_KEYS = {"wall_time_s", "real_time_factor"}
 
 
 @pytest.fixture(scope="module")
-def experiment_2() -> dict:
-    return InProcessCell(load_cell_parameters(CONFIG, 2)).run()
+def experiment_2_cell() -> InProcessCell:
+    cell = InProcessCell(load_cell_params(experiment=2))
+    cell.run()
+    return cell
+
+
+@pytest.fixture(scope="module")
+def experiment_2(experiment_2_cell) -> dict:
+    return experiment_2_cell.summary(wall_time=1.0)
 
 
 def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None:
@@ -49,9 +56,17 @@ def test_experiment_2_tracks_the_moving_guide_line_on_the_first_passages(experim
     assert first["tracking_error_rms_m"] < 1e-3 and second["tracking_error_rms_m"] < 1e-3
 
 
+def test_cut_events_carry_the_passage_that_cut_them(experiment_2_cell) -> None:
+    cuts = experiment_2_cell.scene.tissue.cut_events
+    records = experiment_2_cell.supervisor.passages
+    assert len(cuts) == 80
+    for event in cuts:
+        passage = records[event.passage - 1]
+        assert passage.index == event.passage and passage.t_start <= event.time <= passage.t_end + 0.1
+
+
 def test_same_config_same_summary() -> None:
-    params = load_cell_parameters(CONFIG, 2)
-    params["run.max_sim_time"] = 2.5
+    params = load_cell_params(assignments=["run.max_sim_time=2.5"], experiment=2)
     runs = [InProcessCell(params).run() for _ in range(2)]
     for run in runs:
         for key in WALL_KEYS:
@@ -61,8 +76,7 @@ def test_same_config_same_summary() -> None:
 
 
 def test_experiment_cli_writes_the_summary(tmp_path) -> None:
-    params = tmp_path / "short.yaml"
-    params.write_text(CONFIG.read_text().replace("max_sim_time: 90.0", "max_sim_time: 1.5"))
+    params = write_parameter_file(tmp_path / "short.yaml", {"run.max_sim_time": 1.5})  # one line changed
     result = subprocess.run(
         [sys.executable, "-m", "arms_cell.cell.cli", "--experiment", "1", "--out", str(tmp_path / "out"),
          "--params-file", str(params)],
@@ -77,8 +91,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
 
 
 def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
-    params = tmp_path / "bad.yaml"
-    params.write_text(CONFIG.read_text().replace("desired_force: 100.0", "desired_force: -5.0"))
+    params = write_parameter_file(tmp_path / "bad.yaml", {"pulling_controller.desired_force": -5.0})
     result = subprocess.run(
         [sys.executable, "-m", "arms_cell.cell.cli", "--out", str(tmp_path / "o"), "--params-file", str(params)],
         capture_output=True, text=True, timeout=60,

@@ -17,8 +17,12 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 
 from arms_cell.bag import read_bag, topic_counts
-from arms_cell.cell.runner import InProcessCell, load_cell_parameters
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config import load_cell_params
+from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.cell.timing import SUPERVISOR_DELAY
 from cell_config import QUICK_MOVES, edited_config
 
 DOMAIN = 71
@@ -57,11 +61,11 @@ def test_bag_opens_with_independent_readers_and_counts_every_period(graph_run) -
     counts = topic_counts(bag)
     assert decoded == sum(counts.values())
     assert sum(1 for _ in read_bag(bag)) == decoded  # mcap + mcap_ros2 decode all of them too
-    truth = [m.message.data for m in read_bag(bag, topics.GROUND_TRUTH.name)]
-    last_step = int(truth[-1][topics.GT_STEP])
+    truth = [GroundTruth.decode(m.message.data) for m in read_bag(bag, topics.GROUND_TRUTH.name)]
+    last_step = truth[-1].step
     # states t_0 .. t_N are published for N periods; every one is in the bag, none twice
     assert counts[topics.CUTTING_JOINTS.name] == counts[topics.GROUND_TRUTH.name] == last_step + 1
-    assert [int(d[topics.GT_STEP]) for d in truth] == list(range(last_step + 1))
+    assert [d.step for d in truth] == list(range(last_step + 1))
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steps"] == last_step
 
@@ -85,15 +89,37 @@ def test_every_topic_decodes_from_its_type_name(graph_run) -> None:
         assert type(seen[topic.name]).__name__ == topic.msg_type.split("/")[-1]
 
 
-def test_graph_and_in_process_runner_agree(graph_run) -> None:
+def test_graph_and_in_process_runner_agree_to_the_last_digit(graph_run) -> None:
     out, config, _ = graph_run
     graph = json.loads((out / "summary.json").read_text())
-    alone = InProcessCell(load_cell_parameters(config, 2)).run()
-    assert [p["links_cut"] for p in graph["passages"]] == [p["links_cut"] for p in alone["passages"]]
-    for g, a in zip(graph["passages"], alone["passages"]):
-        for key in ("tracking_error_rms_m", "tracking_error_max_m", "pulling_force_mean_n", "t_start_s", "t_end_s"):
-            assert g[key] == pytest.approx(a[key], rel=1e-9, abs=1e-12), (g["passage"], key)
-    assert graph["muscle_damage"] == alone["muscle_damage"]
+    alone = json.loads(json.dumps(InProcessCell(load_cell_params([config], experiment=2)).run()))
+    own = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
+    assert {k: v for k, v in graph.items() if k not in own} == {k: v for k, v in alone.items() if k not in own}
+
+
+def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:
+    """/sim/events: a cut in the period from t_k to t_k+1 carries the passage of the decision
+    the knife executed then (the supervisor's of step k - 2, arms_cell.cell.timing)."""
+    out, _, _ = graph_run
+    bag = out / "bag"
+    passage_of = {int(m.message.data[0]): int(m.message.data[2]) for m in read_bag(bag, topics.SEGMENT.name)}
+    cuts = [{kv.key: kv.value for kv in status.values}
+            for message in read_bag(bag, topics.SIM_EVENTS.name) for status in message.message.status
+            if status.name == "arms_cell/sim/cut"]
+    assert len(cuts) == 80
+    for cut in cuts:
+        period_start = round(float(cut["time_s"]) / 1e-3) - 1
+        assert int(cut["passage"]) == passage_of[period_start - SUPERVISOR_DELAY] >= 1, cut
+    assert {int(cut["passage"]) for cut in cuts} == {1, 2, 3, 4, 5}
+
+
+def test_a_one_line_parameter_file_runs_the_graph(tmp_path) -> None:
+    one_line = write_parameter_file(tmp_path / "short.yaml", {"run.max_sim_time": 0.4})
+    result = launcher(tmp_path / "run", "--params-file", str(one_line), "--domain", str(DOMAIN + 2), timeout=300)
+    assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # 0.4 s does not separate
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["outcome"] == "timeout" and summary["sim_time_s"] == pytest.approx(0.4, abs=2e-3)
+    assert summary["params_files"] == [str(one_line)]
 
 
 def test_bad_parameter_stops_the_launcher_before_any_motion(tmp_path) -> None:

@@ -39,10 +39,10 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag import load_metadata, read_bag, topic_counts
 from arms_cell.errors import ConfigError
-from arms_cell.nodes.base import EXIT_BAD_CONFIG
+from arms_cell.exit_codes import ExitCode
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.recorder import READY_FILE, STOP_SERVICE
-from arms_cell.params import ParamSpec
+from arms_cell.config.spec import ParamSpec
 
 REPO = Path(__file__).resolve().parents[1]
 BURST = 20_000  # JointState messages published as fast as a Python publisher can
@@ -319,7 +319,7 @@ def test_a_bad_parameter_stops_the_node_with_a_message(
     bag = tmp_path / "run"
     output = [f"recorder.output:={bag}"] if params else []
     recorders.append(recorder := Recorder(tmp_path, 64, *output, *params))
-    assert recorder.wait() == EXIT_BAD_CONFIG
+    assert recorder.wait() == ExitCode.BAD_CONFIGURATION
     stderr = recorder.stderr()
     assert all(text in stderr for text in expected), stderr
     assert "Traceback" not in stderr and not bag.exists()

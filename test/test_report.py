@@ -25,8 +25,8 @@ from arms_cell.control.trajectory import R_INIT, PassageTrajectory
 from arms_cell.interfaces import topics
 from arms_cell.report import load_run
 from arms_cell.report.cli import main
+from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.report.data import PARAMS_KEY
-from arms_cell.resources import share_path
 from arms_cell.supervisor.passages import Phase, Segment
 from arms_cell.supervisor.segment_codec import encode
 
@@ -51,8 +51,6 @@ EXPECTED = {  # passage: links cut, error RMS (mm), max (mm), force mean, std (N
     1: (10, math.sqrt(5.0), 3.0, 100.0, 0.0),
     2: (20, 2.0, 2.0, 95.0, 5.0),
 }
-#: Length of the ground-truth vector: one past the last GT_* index of the topic table.
-GT_WIDTH = 1 + max(v.stop - 1 if isinstance(v, slice) else v for k, v in vars(topics).items() if k.startswith("GT_"))
 ALL_TOPICS = [topics.SEGMENT, topics.GROUND_TRUTH, topics.WRENCH, topics.GUIDE_LINE, topics.SUPERVISOR_STATE]
 
 
@@ -87,14 +85,15 @@ def _messages(step: int, intact: int) -> list[tuple[str, object]]:
     error = ERRORS[passage][k % 2] if cutting else math.nan
     x = X_START + (X_END - X_START) * k / 199 if cutting else X_START
     knife = [x, _y(x) + (0.0 if math.isnan(error) else error), depth]
-    truth = np.zeros(GT_WIDTH)
-    truth[[topics.GT_STEP, topics.GT_ERROR, topics.GT_INTACT, topics.GT_CUT]] = step, error, intact, LINKS - intact
-    truth[topics.GT_KNIFE], truth[topics.GT_PULL_POSITION] = knife, (0.5, 0.3 + 1e-5 * step, 0.3)
+    truth = GroundTruth(step=step, guide_error=error, links_intact=intact, pulling_speed=0.0, damage_events=0,
+                        links_cut=LINKS - intact, links_broken=0, torque_clamps_cutting=0, torque_clamps_pulling=0,
+                        damage_max_depth=0.0, knife_position=tuple(knife), pulling_position=(0.5, 0.3 + 1e-5 * step, 0.3),
+                        limit_crossings_cutting=0, limit_crossings_pulling=0)
     wrench = WrenchStamped()
     wrench.header.stamp = _stamp(step)
     wrench.wrench.force.y = FORCES[passage][k % 2] if cutting else 100.0
     out = [(topics.SEGMENT.name, Float64MultiArray(data=_segment(step, phase, passage, depth))),
-           (topics.GROUND_TRUTH.name, Float64MultiArray(data=truth.tolist())),
+           (topics.GROUND_TRUTH.name, Float64MultiArray(data=truth.encode())),
            (topics.WRENCH.name, wrench)]
     if step % CAMERA_EVERY == 0:
         line = PathMsg()
@@ -259,10 +258,12 @@ def test_bag_without_parameters_falls_back_to_the_default(tmp_path: Path,
     (tmp_path / "run" / "summary.json").write_text(json.dumps({"experiment": 2, "wall_time_s": 12.5}))
     code, report, err = _report(capsys, tmp_path / "out", bag)
     assert code == 0
-    assert f"using the package default {share_path('config', 'cell.yaml')}, experiment 2 from" in err
+    assert "using the package defaults, experiment 2 from" in err
     assert "| quantity | experiment 2 |" in report and "| wall time (s) | 12.5 |" in report
 
 
-def test_report_needs_no_ros_graph() -> None:
-    probe = "import sys, arms_cell.report.cli; sys.exit('rclpy' in sys.modules)"
-    assert subprocess.run([sys.executable, "-c", probe], check=False).returncode == 0
+def test_report_needs_no_ros_graph_nor_the_simulator() -> None:
+    probe = ("import sys, arms_cell.report.cli; "
+             "print(' '.join(m for m in ('rclpy', 'pybullet', 'numba') if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True).stdout
+    assert loaded.strip() == "", f"the report loads {loaded.strip()}"

@@ -6,21 +6,18 @@ import numpy as np
 import pybullet
 import pytest
 
-from arms_cell.cell.runner import load_cell_parameters
-from arms_cell.resources import share_path
+from arms_cell.config import CellParams
+from arms_cell.config.supervisor import SupervisorParams
+from arms_cell.control.trajectory import PassageTrajectory, R_INIT
 from arms_cell.sim.bullet_arm import CommandError
 from arms_cell.sim.scene import Scene
-from arms_cell.sim.tissue import TissueParams
-from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Phase, Supervisor
+from arms_cell.supervisor.passages import Phase, Supervisor
 from arms_cell.supervisor.segment_codec import SegmentDecodeError, decode, encode
-from arms_cell.control.trajectory import PassageTrajectory, R_INIT
-from arms_cell.params import resolve
 
 
 @pytest.fixture()
 def scene():
-    params = load_cell_parameters(share_path("config", "cell.yaml"), 2)
-    scene = Scene(params, TissueParams.from_parameters(params))
+    scene = Scene(CellParams())
     yield scene
     scene.close()
 
@@ -41,7 +38,7 @@ def test_gravity_compensation_holds_the_arms_at_rest(scene: Scene) -> None:
     q0 = {arm: scene.reading(arm).q.copy() for arm in scene.arms}
     for _ in range(500):
         torques = hold(scene)
-        scene.step(torques["cutting_arm"], torques["pulling_arm"])
+        scene.step(torques["cutting_arm"], torques["pulling_arm"], passage=0)
     drift = np.abs(scene.reading("cutting_arm").q - q0["cutting_arm"]).max()
     assert drift < 1e-3, drift  # the model in the controller is the plant
 
@@ -53,29 +50,28 @@ def test_non_finite_torque_is_rejected_before_the_engine(scene: Scene, bad: floa
     tau[3] = bad
     q_before = scene.reading("cutting_arm").q.copy()
     with pytest.raises(CommandError, match=r"cutting_arm: non-finite torque at joint index \[3\]"):
-        scene.step(tau, torques["pulling_arm"])
+        scene.step(tau, torques["pulling_arm"], passage=0)
     assert scene.step_index == 0
     np.testing.assert_array_equal(scene.arms["cutting_arm"].joint_state()[0], q_before)
 
 
 def test_wrong_length_torque_is_rejected(scene: Scene) -> None:
     with pytest.raises(CommandError, match="pulling_arm: torque command has 6 values, expected 7"):
-        scene.step(hold(scene)["cutting_arm"], np.zeros(6))
+        scene.step(hold(scene)["cutting_arm"], np.zeros(6), passage=0)
 
 
 def test_torque_above_the_limit_is_clamped_and_counted(scene: Scene) -> None:
     torques = hold(scene)
     tau = torques["cutting_arm"].copy()
     tau[0] = 1e4
-    scene.step(tau, torques["pulling_arm"])
+    scene.step(tau, torques["pulling_arm"], passage=0)
     assert scene.applied_torque["cutting_arm"][0] == 176.0
     assert scene.arms["cutting_arm"].guard.clamp_count == 1
     assert scene.arms["pulling_arm"].guard.clamp_count == 0
 
 
 def test_segment_codec_round_trip_is_exact() -> None:
-    params = resolve(SUPERVISOR_SPECS, {})
-    supervisor = Supervisor(params, np.array([0.22, 0.19, 0.38]), R_INIT)
+    supervisor = Supervisor(SupervisorParams(), np.array([0.22, 0.19, 0.38]), R_INIT)
     line = np.column_stack([np.linspace(0.25, 0.55, 9), 0.2 + (np.linspace(0.25, 0.55, 9) - 0.4) ** 2, np.full(9, 0.35)])
     for t in np.arange(0.0, 6.0, 1e-3):
         supervisor.update(t, supervisor.target(t).position, 10, line, t)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from arms_cell.control.trajectory import R_INIT
-from arms_cell.params import resolve
-from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Phase, Supervisor
+from arms_cell.config.supervisor import SupervisorParams
+from arms_cell.supervisor.passages import Phase, Supervisor
 
 DT = 1e-3
 KNIFE = np.array([0.22, 0.19, 0.38])
@@ -15,8 +15,7 @@ LINE = np.column_stack([np.linspace(0.25, 0.55, 31), 0.2 + (np.linspace(0.25, 0.
 
 
 def make(**overrides) -> Supervisor:
-    params = resolve(SUPERVISOR_SPECS, {f"supervisor.{k}": v for k, v in overrides.items()})
-    return Supervisor(params, KNIFE, R_INIT)
+    return Supervisor(SupervisorParams(**overrides), KNIFE, R_INIT)
 
 
 def run(supervisor: Supervisor, links_per_passage: list[int], t_max: float = 120.0) -> list[tuple[float, Phase]]:

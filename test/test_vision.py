@@ -7,7 +7,8 @@ import pytest
 from scipy.spatial import Delaunay
 
 from arms_cell.errors import ConfigError
-from arms_cell.vision.camera import Camera, CameraParams
+from arms_cell.config.camera import CameraParams
+from arms_cell.vision.camera import Camera
 from arms_cell.vision.guide_line import CuttingSurface, GuideLineSampling, GuideLineUnavailable
 
 GRID_STEP = 0.01  # m, spacing of the synthetic link nodes in x and z
@@ -140,7 +141,7 @@ def test_camera_noise_has_the_configured_sigma() -> None:
     nodes = grid_nodes()
     sampling = GuideLineSampling(samples=201)
     exact = CuttingSurface(nodes).line_at_depth(0.31, sampling)
-    camera = Camera(CameraParams(noise_sigma=1e-4, seed=1, sampling=sampling))
+    camera = Camera(CameraParams(noise_sigma=1e-4, seed=1), sampling)
     seen = camera.capture(0.0, nodes, depth=0.31)
     residual = (seen - exact).ravel()
     # 603 draws: the sample std is within ~3 % of sigma (one standard error); allow 15 %.
@@ -151,7 +152,7 @@ def test_camera_noise_has_the_configured_sigma() -> None:
 def test_camera_without_noise_reports_the_exact_line() -> None:
     nodes = grid_nodes()
     exact = CuttingSurface(nodes).top_line(GuideLineSampling())
-    np.testing.assert_array_equal(Camera(CameraParams()).capture(0.0, nodes), exact)
+    np.testing.assert_array_equal(Camera(CameraParams(noise_sigma=0.0), GuideLineSampling()).capture(0.0, nodes), exact)
 
 
 def test_camera_rate() -> None:
@@ -166,22 +167,6 @@ def test_camera_rate() -> None:
     assert camera.image_due(0.4)
 
 
-def test_camera_params_from_mapping() -> None:
-    params = CameraParams.from_mapping(
-        {
-            "noise_sigma": 0.001,
-            "rate_hz": 25,
-            "seed": 3,
-            "samples": 40,
-            "min_points": 6,
-            "column_half_width": 0.02,
-        }
-    )
-    assert (params.noise_sigma, params.rate_hz, params.seed) == (0.001, 25, 3)
-    assert params.sampling == GuideLineSampling(samples=40, min_points=6, column_half_width=0.02)
-    assert CameraParams.from_mapping({}) == CameraParams()
-
-
 @pytest.mark.parametrize(
     ("key", "value"),
     [
@@ -192,16 +177,14 @@ def test_camera_params_from_mapping() -> None:
         ("seed", -1),
         ("seed", 1.5),
         ("samples", 1),
-        ("spacing", 0.0),
         ("min_points", 2),
         ("min_points", 100),
         ("column_half_width", -0.01),
-        ("focal_length", 0.05),
     ],
 )
 def test_bad_camera_params_name_the_parameter(key: str, value: object) -> None:
     with pytest.raises(ConfigError) as error:
-        CameraParams.from_mapping({key: value}, source="config/vision.yaml")
+        CameraParams.from_values({f"camera.{key}": value}, "camera", "config/vision.yaml")
     assert error.value.name == f"camera.{key}"
     assert error.value.value is value
     assert error.value.source == "config/vision.yaml"

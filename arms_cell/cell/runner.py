@@ -25,7 +25,7 @@ import numpy as np
 
 from arms_cell.cell.metrics import RunFigures, RunTotals, StepSample, make_summary
 from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
-from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule
+from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule, end_of_run
 from arms_cell.config.cell import CellParams
 from arms_cell.sim.scene import Scene
 from arms_cell.supervisor.passages import Supervisor, knife_reach
@@ -86,11 +86,17 @@ class InProcessCell:
         scene.step(cutting.output.torque, pulling.torque, decision.passage)
         return sample
 
+    @property
+    def finished(self) -> bool:
+        """The run ends at the first state whose decision in use says the run is over, or at
+        ``run.max_sim_time`` (:func:`arms_cell.cell.timing.end_of_run`, as in the graph)."""
+        k = self.scene.step_index
+        return end_of_run(k, self.decisions.used_at(k), self.params)
+
     def run(self) -> dict[str, Any]:
         """Run to the end (separated, failed, or out of time) and return the summary."""
-        max_steps = int(round(self.params.run.max_sim_time / self.dt))
         start = time.perf_counter()
-        while not self.supervisor.finished and self.scene.step_index < max_steps:
+        while not self.finished:
             self.step()
         wall = time.perf_counter() - start
         return self.summary(wall)

@@ -127,3 +127,10 @@ class Decisions:
     def used_at(self, step: int) -> SupervisorTick:
         source = step - SUPERVISOR_DELAY
         return self.initial if source < 0 else self.history.get(source)
+
+
+def end_of_run(step: int, decision: SupervisorTick, params: CellParams) -> bool:
+    """Whether the run ends at the state of ``step``: the decision in use there (the
+    supervisor's of step - SUPERVISOR_DELAY) says the run is over, or ``run.max_sim_time`` is
+    reached. Both runners stop there, so they simulate the same periods."""
+    return decision.finished or step >= int(round(params.run.max_sim_time / params.dt))

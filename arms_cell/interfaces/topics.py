@@ -37,7 +37,10 @@ SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on eve
                    "each link cut (link, passage, knife xyz), link broken (tension) and knife entry into a "
                    "muscle (passage, depth), one status per event, stamped with the state after it")
 SIM_STATUS = Topic("/sim/status", "diagnostic_msgs/msg/DiagnosticArray", "10 Hz",
-                   "links, damage, clamps, real-time factor, lockstep waits")
+                   "links, damage, clamps, real-time factor, rejected commands; message 'running', or "
+                   "'run ended' once the sim holds the last state")
+#: /sim/status's message once the run is over (the sim ended it and holds the last state).
+RUN_ENDED = "run ended"
 GUIDE_LINE = Topic("/vision/guide_line", "nav_msgs/msg/Path", "camera rate",
                    "the guide line seen (world frame, ordered along the cut); empty: none seen")
 CUTTING_COMMAND = Topic("/cutting_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",

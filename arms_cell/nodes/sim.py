@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
-from arms_cell.cell.timing import camera_schedule
+from arms_cell.cell.timing import camera_schedule, end_of_run
 from arms_cell.config.cell import ARM_NAMES
 from arms_cell.control.brake import brake_torque
 from arms_cell.errors import ArmsCellError
@@ -138,10 +138,10 @@ class SimNode(DrainingNode):
         k = self.scene.step_index
         if not (self.gate.complete and self.decisions.has_used_at(k)) or self.paused or self.stopping:
             return
-        if self.scene.time >= self.params.run.max_sim_time:
+        if end_of_run(k, self.decisions.used_at(k), self.params):
             self.paused = True
-            self.get_logger().info(f"run.max_sim_time reached at step {k}; paused")
-            self.status_pub.publish(self.status(convert.stamp_of_step(k, self.dt)))
+            self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
+            self.status_pub.publish(self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED))
             return
         self.advance()
 
@@ -243,8 +243,9 @@ class SimNode(DrainingNode):
         self.waiting_since = time.monotonic()
         return response
 
-    def status(self, stamp) -> object:
-        """/sim/status: the run's counters and the real-time factor since the first state."""
+    def status(self, stamp, message: str = "running") -> object:
+        """/sim/status: the run's counters and the real-time factor since the first state;
+        ``message`` is "running", or ``topics.RUN_ENDED`` once the run is over."""
         tissue = self.scene.tissue
         wall = max(time.monotonic() - self.wall_start, 1e-9)
         values = {
@@ -255,7 +256,7 @@ class SimNode(DrainingNode):
             "torque_clamps_pulling_arm": self.scene.arms["pulling_arm"].guard.clamp_count,
             "real_time_factor": f"{self.scene.time / wall:.3f}",
         }
-        return convert.diagnostic_array(stamp, [convert.diagnostic_status("arms_cell/sim", "running", values)])
+        return convert.diagnostic_array(stamp, [convert.diagnostic_status("arms_cell/sim", message, values)])
 
 
 def main(args: list[str] | None = None) -> None:

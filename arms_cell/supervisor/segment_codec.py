@@ -50,9 +50,14 @@ class SupervisorTick:
         return self.depth if self.passage > 0 else None
 
     @property
+    def finished(self) -> bool:
+        """The run is over (separated, or failed)."""
+        return self.phase in (Phase.DONE, Phase.FAILED)
+
+    @property
     def pulling(self) -> bool:
         """The pulling arm pulls until the run is over."""
-        return self.phase not in (Phase.DONE, Phase.FAILED)
+        return not self.finished
 
 
 def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment) -> list[float]:

@@ -1,0 +1,177 @@
+"""The cell's configuration: one source of defaults, layering, typed groups, clear errors."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from arms_cell.config import CELL_SPECS, CellParams, load_cell_params
+from arms_cell.config.camera import CameraParams
+from arms_cell.config.control import PullingControllerParams
+from arms_cell.config.document import cell_yaml, readme_section, yaml_value
+from arms_cell.config.files import parse_assignment, read_parameter_file, write_parameter_file
+from arms_cell.config.spec import ParamSpec
+from arms_cell.config.tissue import GeometryParams
+from arms_cell.errors import ConfigError, ModelFileError
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULTS = CellParams().values()
+
+
+def one_line_file(directory: Path, name: str, value: object) -> Path:
+    """A parameter file setting one parameter, nested as ROS users write it."""
+    path = directory / "one.yaml"
+    write_parameter_file(path, {name: value})
+    return path
+
+
+def another_value(spec: ParamSpec) -> object:
+    """A valid value of ``spec`` other than its default."""
+    def scalar(default: object) -> object:
+        if isinstance(default, bool):
+            return not default
+        if spec.choices is not None:
+            return next(c for c in spec.choices if c != default)
+        if isinstance(default, str):
+            return default + "_other"
+        step = 1 if isinstance(default, int) else max(abs(default) * 0.1, 1e-3 * ((spec.high or 1.0) - (spec.low or 0.0)))
+        up = default + step
+        return up if spec.high is None or up <= spec.high else default - step
+    if isinstance(spec.default, list):
+        if spec.choices is not None:
+            return spec.default[:-1]
+        return [scalar(spec.default[0]), *spec.default[1:]] if spec.default else [scalar(0.0)]
+    return scalar(spec.default)
+
+
+def test_the_committed_cell_yaml_and_readme_table_are_what_the_specs_give() -> None:
+    assert (ROOT / "config" / "cell.yaml").read_text() == cell_yaml(), "run `make config`"
+    assert readme_section() in (ROOT / "README.md").read_text(), "run `make config`"
+
+
+def test_cell_yaml_reads_back_as_the_defaults() -> None:
+    assert load_cell_params([ROOT / "config" / "cell.yaml"]) == CellParams()
+
+
+@pytest.mark.parametrize("value", [1e-06, 5.0e4, 0.0005, -0.1, 2.0, [0.0, 1e-12]])
+def test_yaml_values_keep_their_type(tmp_path, value) -> None:
+    path = tmp_path / "v.yaml"
+    path.write_text(f"/**:\n  ros__parameters:\n    v: {yaml_value(value)}\n")
+    assert read_parameter_file(path, "any") == {"v": value}
+
+
+@pytest.mark.parametrize("spec", CELL_SPECS, ids=lambda s: s.name)
+def test_a_one_line_file_changes_only_what_it_names(tmp_path, spec: ParamSpec) -> None:
+    value = another_value(spec)
+    params = load_cell_params([one_line_file(tmp_path, spec.name, value)]).values()
+    assert params[spec.name] == spec.validate(value)
+    assert {k: v for k, v in params.items() if k != spec.name} == {k: v for k, v in DEFAULTS.items() if k != spec.name}
+
+
+def test_layers_apply_in_order_and_set_comes_last(tmp_path) -> None:
+    first = tmp_path / "a.yaml"
+    write_parameter_file(first, {"pulling_controller.desired_force": 60.0, "camera.seed": 3})
+    second = tmp_path / "b.yaml"
+    write_parameter_file(second, {"pulling_controller.desired_force": 80.0})
+    params = load_cell_params([first, second], ["camera.seed=5"], experiment=1)
+    assert params.pulling_controller.desired_force == 80.0
+    assert params.camera.seed == 5
+    assert params.experiment == 1 and not params.cutting_controller.online_correction
+
+
+def test_node_section_overrides_wildcard(tmp_path) -> None:
+    path = tmp_path / "p.yaml"
+    path.write_text(
+        "/**:\n  ros__parameters:\n    a: {b: 1.0}\n"
+        "sim:\n  ros__parameters:\n    a: {b: 2.0}\n"
+    )
+    assert read_parameter_file(path, "sim") == {"a.b": 2.0}
+    assert read_parameter_file(path, "vision") == {"a.b": 1.0}
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("tissue.material.young_modulus=1e5", ("tissue.material.young_modulus", 100000.0)),
+    ("camera.seed=12", ("camera.seed", 12)),
+    ("sim.gui=true", ("sim.gui", True)),
+    ("pulling_controller.force_direction=[0, 1, 0.5]", ("pulling_controller.force_direction", [0, 1, 0.5])),
+    ("tissue.backend=pybullet", ("tissue.backend", "pybullet")),
+])
+def test_assignments_are_read_as_yaml_values(text: str, expected: tuple) -> None:
+    assert parse_assignment(text) == expected
+
+
+def test_a_bad_assignment_is_refused() -> None:
+    with pytest.raises(ConfigError, match="an assignment name=value"):
+        parse_assignment("tissue.material.young_modulus")
+
+
+@pytest.mark.parametrize(
+    "value, fragment",
+    [(-1.0, "in [10, 1e+09]"), ("x", "number"), (float("nan"), "number"), (True, "number")],
+)
+def test_out_of_range_or_wrong_type_names_parameter_value_range_and_file(tmp_path, value, fragment) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    tissue:\n      material:\n"
+                    f"        young_modulus: {yaml_value(value) if not isinstance(value, str) else value}\n")
+    with pytest.raises(ConfigError) as info:
+        load_cell_params([path])
+    message = str(info.value)
+    assert "tissue.material.young_modulus" in message and fragment in message and str(path) in message
+
+
+def test_a_bad_set_names_the_option() -> None:
+    with pytest.raises(ConfigError, match=r"'camera.rate_hz' in --set = 0 is invalid: allowed number in \[0.1, 1000\]"):
+        load_cell_params(assignments=["camera.rate_hz=0"])
+
+
+def test_unknown_parameter_is_rejected_with_its_file(tmp_path) -> None:
+    path = one_line_file(tmp_path, "cutting_arm.urdff", "x.urdf")
+    with pytest.raises(ConfigError, match=f"'cutting_arm.urdff' in {path}.*a known parameter name"):
+        load_cell_params([path])
+
+
+def test_rules_between_parameters_name_the_parameter_and_the_layer() -> None:
+    with pytest.raises(ConfigError, match=r"'tissue.geometry.x_max' in --set = 0.2 .*> x_min = 0.25"):
+        load_cell_params(assignments=["tissue.geometry.x_max=0.2"])
+    with pytest.raises(ConfigError, match=r"'camera.min_points' in --set = 50 .*<= camera.samples = 40"):
+        load_cell_params(assignments=["camera.min_points=50"])
+    with pytest.raises(ConfigError, match="'pulling_controller.force_direction'.*non-zero"):
+        load_cell_params(assignments=["pulling_controller.force_direction=[0, 0, 0]"])
+
+
+def test_typed_groups_validate_however_they_are_built() -> None:
+    with pytest.raises(ConfigError, match="'rate_hz' = 0 is invalid: allowed number in"):
+        CameraParams(rate_hz=0)
+    with pytest.raises(ConfigError, match="'outer_y_b'.*muscle B too thin"):
+        GeometryParams(outer_y_b=0.21)
+    assert CameraParams(rate_hz=60).rate_hz == 60.0 and isinstance(CameraParams(rate_hz=60).rate_hz, float)
+    direction = PullingControllerParams(force_direction=[0.0, 0.5, 0.0]).direction
+    assert direction.tolist() == [0.0, 1.0, 0.0]
+
+
+def test_values_and_from_values_are_inverse() -> None:
+    changed = dataclasses.replace(CellParams().camera, seed=11)
+    params = dataclasses.replace(CellParams(), camera=changed)
+    assert CellParams.from_values(params.values()) == params
+    assert [spec.name for spec in CELL_SPECS] == list(params.values())
+
+
+def test_the_pulling_arm_has_its_own_defaults() -> None:
+    params = CellParams()
+    assert params.pulling_arm.base_position == (0.0, 0.4, 0.0) and params.pulling_arm.urdf == "lwr4_gripper.urdf"
+    assert params.cutting_arm.base_position == (0.0, 0.0, 0.0) and params.cutting_arm.urdf == "lwr4_knife.urdf"
+
+
+def test_missing_or_malformed_parameter_file(tmp_path) -> None:
+    with pytest.raises(ModelFileError, match="absent.yaml: parameter file not found"):
+        read_parameter_file(tmp_path / "absent.yaml", "sim")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("sim: [unclosed\n")
+    with pytest.raises(ModelFileError, match="bad.yaml: not valid YAML"):
+        read_parameter_file(bad, "sim")
+    flat = tmp_path / "flat.yaml"
+    flat.write_text("sim:\n  young: 1\n")
+    with pytest.raises(ModelFileError, match="no 'ros__parameters'"):
+        read_parameter_file(flat, "sim")
