@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from arms_cell.control.brake import brake_torque
 from arms_cell.control.cartesian import HoldTarget, damped_pinv
 from arms_cell.config import CellParams
 from arms_cell.control.computed_torque import ComputedTorqueController, VisualCorrection, guide_y_at
@@ -96,6 +97,25 @@ def test_impedance_reaches_the_set_force_against_a_spring(cell_params) -> None:
     assert abs(final[0]) < 1.0 and abs(final[2]) < 1.0
     # the tool moved along +y by F/k
     assert model.tool_pose(q)[1][1] - anchor[1] == pytest.approx(100.0 / k_env, rel=0.02)
+
+
+@pytest.mark.parametrize("with_wrench", [False, True])
+def test_the_brake_decelerates_every_joint_at_the_same_rate(cell_params, with_wrench) -> None:
+    """tau = A (-r q_dot) + H + J^T h gives q_ddot = -r q_dot exactly, under a tool wrench too."""
+    model = load_arm(cell_params.pulling_arm)
+    q = np.array(cell_params.pulling_arm.initial_posture)
+    v = np.random.default_rng(3).uniform(-0.5, 0.5, 7)
+    h = np.array([0.0, 100.0, -20.0, 0.0, 0.0, 0.0]) if with_wrench else None
+    rate = 20.0
+    tau = brake_torque(model, q, v, rate, h)
+    applied = tau - model.jacobian(q).T @ h if with_wrench else tau
+    np.testing.assert_allclose(pin.aba(model.model, model.data, q, v, applied), -rate * v, atol=1e-9)
+    speeds = [np.abs(v).max()]
+    for _ in range(int(0.5 / DT)):
+        q, v = step(model, q, v, brake_torque(model, q, v, rate, h), wrench=h)
+        speeds.append(np.abs(v).max())
+    # 0.5 s at 20 1/s: exp(-10), within the Euler step's error
+    assert speeds[-1] < 1e-4 * speeds[0] and all(b <= a for a, b in zip(speeds, speeds[1:]))
 
 
 def test_visual_correction_puts_the_set_point_on_the_guide_line() -> None:

@@ -87,3 +87,15 @@ def test_the_check_sees_upward_peer_and_ros_imports() -> None:
     assert violations("control", [(3, "rclpy.node")])  # ROS in the core
     assert not violations("nodes", [(3, "rclpy.node"), (4, "arms_cell.cell.timing")])
     assert not violations("sim", [(3, "arms_cell.sim.cutting"), (4, "arms_cell.config.tissue")])
+
+
+def test_package_xml_declares_exactly_the_ros_packages_the_code_imports() -> None:
+    import xml.etree.ElementTree as ElementTree
+
+    manifest = ElementTree.parse(PACKAGE.parent / "package.xml").getroot()
+    declared = {d.text for d in manifest.iter("exec_depend")} - {None}
+    ros_declared = {name for name in declared if not name.startswith("python3-") and name != "pinocchio"}
+    imported = {module.split(".")[0] for path in SOURCES for _, module in imports(path)}
+    ros_imported = imported & (set(ROS_MODULES) | {"ament_index_python"})
+    assert ros_declared == ros_imported, (f"declared, not imported: {sorted(ros_declared - ros_imported)}; "
+                                          f"imported, not declared: {sorted(ros_imported - ros_declared)}")

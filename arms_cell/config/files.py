@@ -22,6 +22,8 @@ import yaml
 from arms_cell.errors import ConfigError, ModelFileError
 
 WILDCARD_NODE = "/**"
+#: Parameters every ROS node has; a cell's parameter file may set them, the cell ignores them.
+NODE_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -103,7 +105,7 @@ def layered_values(files: Iterable[str | Path], assignments: Iterable[str], node
 
     Returns the values by name and, for each, where it was set (a file, or ``--set``), so an
     error can name it. A name not in ``known`` is refused (a typo must not fall back to a
-    default).
+    default); the ROS parameters every node has (:data:`NODE_PARAMETERS`) are skipped.
     """
     known = set(known)
     values: dict[str, Any] = {}
@@ -112,6 +114,8 @@ def layered_values(files: Iterable[str | Path], assignments: Iterable[str], node
     layers.append(("--set", dict(parse_assignment(text) for text in assignments)))
     for source, layer in layers:
         for name, value in layer.items():
+            if name in NODE_PARAMETERS:
+                continue
             if name not in known:
                 raise ConfigError(name, value, "a known parameter name (see README, 'Parameters')", source)
             values[name] = value
