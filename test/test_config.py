@@ -10,7 +10,7 @@ import pytest
 from arms_cell.config import CELL_SPECS, CellParams, load_cell_params
 from arms_cell.config.camera import CameraParams
 from arms_cell.config.control import PullingControllerParams
-from arms_cell.config.document import cell_yaml, readme_section, yaml_value
+from arms_cell.config.document import cell_yaml, with_sections, yaml_value
 from arms_cell.config.files import parse_assignment, read_parameter_file, write_parameter_file
 from arms_cell.config.spec import ParamSpec
 from arms_cell.config.tissue import GeometryParams
@@ -48,7 +48,8 @@ def another_value(spec: ParamSpec) -> object:
 
 def test_the_committed_cell_yaml_and_readme_table_are_what_the_specs_give() -> None:
     assert (ROOT / "config" / "cell.yaml").read_text() == cell_yaml(), "run `make config`"
-    assert readme_section() in (ROOT / "README.md").read_text(), "run `make config`"
+    readme = (ROOT / "README.md").read_text()
+    assert with_sections(readme) == readme, "run `make config`"
 
 
 def test_cell_yaml_reads_back_as_the_defaults() -> None:
