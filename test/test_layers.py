@@ -99,3 +99,9 @@ def test_package_xml_declares_exactly_the_ros_packages_the_code_imports() -> Non
     ros_imported = imported & (set(ROS_MODULES) | {"ament_index_python"})
     assert ros_declared == ros_imported, (f"declared, not imported: {sorted(ros_declared - ros_imported)}; "
                                           f"imported, not declared: {sorted(ros_imported - ros_declared)}")
+
+
+def test_no_module_reaches_into_private_modules_of_ros() -> None:
+    private = [(str(path.relative_to(PACKAGE)), line, module) for path in SOURCES for line, module in imports(path)
+               if module.split(".")[0] in ROS_MODULES and any(part.startswith("_") for part in module.split("."))]
+    assert not private, private
