@@ -203,7 +203,7 @@ def test_two_cells_on_two_domains_do_not_see_each_other(tmp_path) -> None:
     summaries = [json.loads((out / "summary.json").read_text()) for out, _ in runs]
     for out, _ in runs:
         assert "rejected command" not in (out / "logs" / "sim.log").read_text()
-    strip = lambda s: {k: v for k, v in s.items() if "time" not in k and k != "params_file"}  # noqa: E731
+    strip = lambda s: {k: v for k, v in s.items() if "time" not in k and k != "params_files"}  # noqa: E731
     assert strip(summaries[0]) == strip(summaries[1])  # identical, undisturbed runs
 
 
