@@ -15,8 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from arms_cell.cell.runner import InProcessCell, load_cell_parameters
-from arms_cell.resources import share_path
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config import load_cell_params
 
 
 def main() -> None:
@@ -24,16 +24,13 @@ def main() -> None:
     parser.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run")
     parser.add_argument("--domain", type=int, default=90)
     args = parser.parse_args()
+    length = f"run.max_sim_time={args.sim_time}"
     with tempfile.TemporaryDirectory() as tmp:
-        config = Path(tmp) / "bench.yaml"
-        config.write_text(share_path("config", "cell.yaml").read_text().replace(
-            "max_sim_time: 90.0", f"max_sim_time: {args.sim_time}"))
-        params = load_cell_parameters(config, 2)
-        cell = InProcessCell(params)
+        cell = InProcessCell(load_cell_params(assignments=[length], experiment=2))
         start = time.perf_counter()
         alone = cell.run()
         alone_wall = time.perf_counter() - start
-        subprocess.run(["cell", "--experiment", "2", "--out", f"{tmp}/run", "--params-file", str(config),
+        subprocess.run(["cell", "--experiment", "2", "--out", f"{tmp}/run", "--set", length,
                         "--domain", str(args.domain)], check=False, capture_output=True, text=True)
         graph = json.loads((Path(tmp) / "run" / "summary.json").read_text())
     print(f"simulated {alone['sim_time_s']:.2f} s of experiment 2 (1 kHz control)")
