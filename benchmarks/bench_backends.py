@@ -19,8 +19,9 @@ from dataclasses import asdict
 
 from arms_cell.params import read_parameter_file
 from arms_cell.resources import share_path
+from arms_cell.config.tissue import TissueParams
 from arms_cell.sim.bullet_tissue import BulletTissue
-from arms_cell.sim.tissue import Tissue, TissueParams
+from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tissue_scenario import run_cutting_scenario
 
 #: the next finer mesh, and what it needs changed (19 x 7 x 6 is unstable at the default 0.5 ms substep)
@@ -32,7 +33,7 @@ def tissue_params(mesh: tuple[int, int, int], **overrides: float) -> TissueParam
     flat = read_parameter_file(share_path("config", "cell.yaml"), "sim")
     flat.update(zip(("tissue.mesh.nodes_x", "tissue.mesh.nodes_y", "tissue.mesh.nodes_z"), mesh))
     flat.update(overrides)
-    return TissueParams.from_parameters(flat)
+    return TissueParams.from_values(flat, "tissue")
 
 
 def main() -> None:
@@ -40,12 +41,12 @@ def main() -> None:
     parser.add_argument("--mesh", type=int, nargs=3, default=[13, 5, 4], metavar=("NX", "NY", "NZ"),
                         help="nodes per muscle (the lattice needs 13 5 4 or finer)")
     mesh = tuple(parser.parse_args().mesh)
-    Tissue(tissue_params(mesh)).step(1e-3)  # load the compiled numba kernel before timing
+    LatticeTissue(tissue_params(mesh)).step(1e-3)  # load the compiled numba kernel before timing
     rows = {}
     finer, finer_overrides = FINER.get(mesh, (mesh, {}))
-    for name, build in (("lattice", lambda: Tissue(tissue_params(mesh))),
+    for name, build in (("lattice", lambda: LatticeTissue(tissue_params(mesh))),
                         ("pybullet", lambda: BulletTissue(tissue_params(mesh))),
-                        (f"lattice {finer}", lambda: Tissue(tissue_params(finer, **finer_overrides)))):
+                        (f"lattice {finer}", lambda: LatticeTissue(tissue_params(finer, **finer_overrides)))):
         began = time.perf_counter()
         tissue = build()
         setup = time.perf_counter() - began

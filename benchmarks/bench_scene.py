@@ -17,10 +17,11 @@ import time
 
 import numpy as np
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
 from arms_cell.resources import share_path
 from arms_cell.sim.scene import Scene
-from arms_cell.sim.tissue import Tissue, TissueParams
+from arms_cell.sim.lattice_tissue import LatticeTissue
 
 MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6)]  # nodes per muscle (x, y, z); 16x6x5 is the default
 
@@ -30,10 +31,10 @@ def tissue_params(params: dict, mesh: tuple[int, int, int]) -> TissueParams:
     flat = dict(params)
     flat.update(zip(("tissue.mesh.nodes_x", "tissue.mesh.nodes_y", "tissue.mesh.nodes_z"), mesh))
     flat["tissue.integration.max_substep"] = 1e-5
-    probe = Tissue(TissueParams.from_parameters(flat))
+    probe = LatticeTissue(TissueParams.from_values(flat, "tissue"))
     period = params["sim.control_period"]
     flat["tissue.integration.max_substep"] = period / math.ceil(period / (0.9 * probe.stable_substep))
-    return TissueParams.from_parameters(flat)
+    return TissueParams.from_values(flat, "tissue")
 
 
 def bench_scene(params: dict, mesh: tuple[int, int, int], periods: int) -> tuple[int, float]:

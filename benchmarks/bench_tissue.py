@@ -1,6 +1,6 @@
 """Cost of one 1 ms control period of the tissue, with the pulling coupling and the knife active.
 
-Each period: ``Tissue.step`` (all substeps, the tool coupling pulling B) and ``Tissue.cut``
+Each period: ``LatticeTissue.step`` (all substeps, the tool coupling pulling B) and ``.cut``
 (every link tested by conditions (3)–(6), swept, plus the muscle-damage check) with the
 knife moving along the guide line at z = 0.33 m. Prints the median cost per period for
 several resolutions and both stepping kernels, the tissue's real-time factor, and the scene's
@@ -17,23 +17,25 @@ import time
 
 import numpy as np
 
-from arms_cell.sim.tissue import Tissue, TissueParams
+from arms_cell.config.files import flatten
+from arms_cell.config.tissue import TissueParams
+from arms_cell.sim.lattice_tissue import LatticeTissue
 
 PERIOD = 1e-3  # s
 ARMS_COST = 0.05e-3  # s per period, PyBullet with the two arms (measured, DESIGN.md)
 MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6), (22, 8, 7)]  # nodes per muscle (x, y, z)
 
 
-def make_tissue(mesh: tuple[int, int, int], backend: str) -> Tissue:
+def make_tissue(mesh: tuple[int, int, int], backend: str) -> LatticeTissue:
     """A tissue at this resolution, with the largest substep dividing the period that is stable."""
-    shape = {"mesh": dict(zip(("nodes_x", "nodes_y", "nodes_z"), mesh)), "integration": {"kernel": backend}}
-    probe = Tissue(TissueParams.from_mapping({**shape, "integration": {"kernel": backend, "max_substep": 1e-5}}))
-    substeps = math.ceil(PERIOD / (0.9 * probe.stable_substep))
-    shape["integration"]["max_substep"] = PERIOD / substeps
-    return Tissue(TissueParams.from_mapping(shape))
+    groups = {"mesh": dict(zip(("nodes_x", "nodes_y", "nodes_z"), mesh)),
+              "integration": {"kernel": backend, "max_substep": 1e-5}}
+    probe = LatticeTissue(TissueParams.from_values(flatten(groups, "tissue."), "tissue"))
+    groups["integration"]["max_substep"] = PERIOD / math.ceil(PERIOD / (0.9 * probe.stable_substep))
+    return LatticeTissue(TissueParams.from_values(flatten(groups, "tissue."), "tissue"))
 
 
-def time_periods(tissue: Tissue, periods: int) -> tuple[float, float]:
+def time_periods(tissue: LatticeTissue, periods: int) -> tuple[float, float]:
     """Median wall time (s) of step() and of cut() per period."""
     geometry = tissue.params.geometry
     tool = np.array(tissue.params.attachment.point)

@@ -82,7 +82,7 @@
       end_margin: 0.006                # m
       acquire_timeout: 1.0             # s
       start_delay: 0.3                 # s
-    tissue:                            # arms_cell/sim/tissue.py
+    tissue:                            # arms_cell/config/tissue.py
       backend: lattice               # or pybullet: PyBullet's Neo-Hookean soft bodies (bullet_tissue.py, slow)
       gravity: 9.81                  # m/s^2, along -z
       table_friction: 0.3            # Coulomb mu between muscle and table

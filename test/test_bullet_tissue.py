@@ -10,14 +10,22 @@ import pybullet
 import pytest
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.config.files import flatten
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim.bullet_tissue import BulletTissue, CarriedSoftBody, deformable_world, load_soft_body
+from arms_cell.sim.lattice import lumped_masses
+from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tet_mesh import consistent_face_loads, face_triangles, grid_mesh, kuhn_tetrahedra, write_vtk
-from arms_cell.sim.tissue import Tissue, TissueParams, lumped_masses
 from arms_cell.sim.tissue_scenario import run_cutting_scenario
 
 DT = 1e-3
 COARSE = {"mesh": {"nodes_x": 8, "nodes_y": 4, "nodes_z": 3}, "attachment": {"radius": 0.04}}
+
+
+def tissue_params(groups: dict) -> TissueParams:
+    """The tissue's parameters from groups nested as under ``tissue:`` (the rest at defaults)."""
+    return TissueParams.from_values(flatten(groups, "tissue."), "tissue")
 
 
 def box_grid(counts: tuple[int, int, int], spacing: np.ndarray, origin=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -110,7 +118,7 @@ def test_pybullet_block_in_uniaxial_tension_obeys_hooke() -> None:
 
 @pytest.fixture(scope="module")
 def coarse() -> BulletTissue:
-    return BulletTissue(TissueParams.from_mapping(COARSE))
+    return BulletTissue(tissue_params(COARSE))
 
 
 def test_settled_object_stays_at_rest_under_its_grip(coarse: BulletTissue) -> None:
@@ -170,8 +178,8 @@ def test_same_scenario_agrees_with_the_lattice() -> None:
     differed by 11 %, 1 % and 22 % when measured.
     """
     mesh = {"mesh": {"nodes_x": 13, "nodes_y": 5, "nodes_z": 4}}
-    lattice = run_cutting_scenario(Tissue(TissueParams.from_mapping(mesh)))
-    soft = run_cutting_scenario(BulletTissue(TissueParams.from_mapping({**mesh, "pybullet": {"settle_time": 0.3}})))
+    lattice = run_cutting_scenario(LatticeTissue(tissue_params(mesh)))
+    soft = run_cutting_scenario(BulletTissue(tissue_params({**mesh, "pybullet": {"settle_time": 0.3}})))
     assert soft.guide_line_drift_m == pytest.approx(lattice.guide_line_drift_m, rel=0.25)
     assert soft.valley_opening_m == pytest.approx(lattice.valley_opening_m, rel=0.25)
     assert soft.grip_displacement_m == pytest.approx(lattice.grip_displacement_m, rel=0.40)

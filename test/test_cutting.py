@@ -13,7 +13,7 @@ from arms_cell.sim.cutting import (
     links_cut_along,
     links_cut_at,
 )
-from arms_cell.sim.tissue import Tissue
+from arms_cell.sim.lattice_tissue import LatticeTissue
 
 D = 0.01  # m, tolerance d
 # link 0: a diagonal in xy at z = 1; link 1: straight across the valley (x1 = x2), like the tissue's
@@ -109,7 +109,7 @@ def test_damage_events_count_entries_and_track_depth() -> None:
 
 
 def test_a_top_passage_cuts_the_top_links_and_logs_them() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     g = tissue.params.geometry
     for step, x in enumerate(np.linspace(g.x_min - 0.01, g.x_max + 0.01, 300)):
         tissue.time = step * 1e-3
@@ -124,7 +124,7 @@ def test_a_top_passage_cuts_the_top_links_and_logs_them() -> None:
 
 
 def test_cut_links_stop_acting_at_once() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     point = np.array(tissue.params.attachment.point)
     for _ in range(50):
         tissue.step(1e-3, point + [0.0, 0.01, 0.0], np.zeros(3))
@@ -138,7 +138,7 @@ def test_cut_links_stop_acting_at_once() -> None:
 
 def test_lifting_the_knife_stops_the_sweep() -> None:
     """From x = 0.2 to 0.6 along y = 0.2 under the tissue: swept, it crosses the valley."""
-    swept, lifted = Tissue(), Tissue()
+    swept, lifted = LatticeTissue(), LatticeTissue()
     for tissue in (swept, lifted):
         tissue.cut([0.2, 0.2, 0.2])
     lifted.lift_knife()
@@ -148,7 +148,7 @@ def test_lifting_the_knife_stops_the_sweep() -> None:
 
 
 def test_knife_inside_a_muscle_is_damage() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     g = tissue.params.geometry
     x = 0.41  # a column of face nodes (between columns the face is interpolated linearly)
     face_y = g.surface_y_at(x, 0.33) - 0.5 * g.gap  # muscle A's face there

@@ -6,11 +6,11 @@ import numpy as np
 import pybullet
 import pytest
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.experiment.runner import load_cell_parameters
 from arms_cell.resources import share_path
 from arms_cell.sim.bullet_arm import CommandError
 from arms_cell.sim.scene import Scene
-from arms_cell.sim.tissue import TissueParams
 from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Phase, Supervisor
 from arms_cell.supervisor.segment_codec import SegmentDecodeError, decode, encode
 from arms_cell.control.trajectory import PassageTrajectory, R_INIT
@@ -20,7 +20,7 @@ from arms_cell.params import resolve
 @pytest.fixture()
 def scene():
     params = load_cell_parameters(share_path("config", "cell.yaml"), 2)
-    scene = Scene(params, TissueParams.from_parameters(params))
+    scene = Scene(params, TissueParams.from_values(params, "tissue"))
     yield scene
     scene.close()
 

@@ -5,17 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from arms_cell.config.cell import cell_params
+from arms_cell.config.files import flatten
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.params import read_parameter_file
 from arms_cell.resources import share_path
 from arms_cell.sim import _kernels
-from arms_cell.sim.tissue import (
-    Tissue,
-    TissueParams,
-    build_lattice,
-    static_displacement,
-    stiffness_matrix,
-)
+from arms_cell.sim.lattice import build_lattice, static_displacement, stiffness_matrix
+from arms_cell.sim.lattice_tissue import LatticeTissue
 
 DT = 1e-3  # s, the cell's control period
 PULL = np.array([0.0, 100.0, 0.0])  # N, the paper's pulling force
@@ -23,10 +21,11 @@ CONFIG = str(share_path("config", "cell.yaml"))
 
 
 def params(**groups) -> TissueParams:
-    return TissueParams.from_mapping(groups)
+    """The tissue's parameters from groups nested as under ``tissue:`` (the rest at defaults)."""
+    return TissueParams.from_values(flatten(groups, "tissue."), "tissue")
 
 
-def pull(tissue: Tissue, duration: float, gain: float = 1e-2) -> np.ndarray:
+def pull(tissue: LatticeTissue, duration: float, gain: float = 1e-2) -> np.ndarray:
     """Hold the coupling force at PULL with an admittance tool, v = gain (F_set − F); last force."""
     position = np.array(tissue.params.attachment.point)
     velocity = np.zeros(3)
@@ -38,7 +37,7 @@ def pull(tissue: Tissue, duration: float, gain: float = 1e-2) -> np.ndarray:
     return force
 
 
-def cut_all_passages(tissue: Tissue) -> None:
+def cut_all_passages(tissue: LatticeTissue) -> None:
     """Five passages along the guide line at its depth, z = 0.35 … 0.27 (Table II), just below."""
     geometry = tissue.params.geometry
     for passage, z in enumerate(np.linspace(geometry.top, geometry.table_height, 5)):
@@ -47,14 +46,14 @@ def cut_all_passages(tissue: Tissue) -> None:
             tissue.cut([x, geometry.surface_y_at(x, z), z - 5e-4], passage)
 
 
-def mean_y_displacement(tissue: Tissue, muscle: str) -> float:
+def mean_y_displacement(tissue: LatticeTissue, muscle: str) -> float:
     nodes = tissue.muscle_nodes(muscle).ravel()
     return float((tissue.positions[nodes, 1] - tissue.nominal_positions[nodes, 1]).mean())
 
 
 @pytest.fixture(scope="module")
-def pulled_intact() -> Tissue:
-    tissue = Tissue()
+def pulled_intact() -> LatticeTissue:
+    tissue = LatticeTissue()
     pull(tissue, 0.5)
     return tissue
 
@@ -64,7 +63,7 @@ def pulled_intact() -> Tissue:
 
 def test_config_file_holds_the_defaults() -> None:
     flat = read_parameter_file(CONFIG, "sim")
-    assert TissueParams.from_parameters(flat, CONFIG) == TissueParams.default()
+    assert TissueParams.from_values(flat, "tissue", CONFIG) == TissueParams.default()
 
 
 @pytest.mark.parametrize(
@@ -84,8 +83,9 @@ def test_config_file_holds_the_defaults() -> None:
     ],
 )
 def test_bad_parameters_name_the_parameter(groups, name) -> None:
+    flat = flatten(groups, "tissue.")
     with pytest.raises(ConfigError) as info:
-        TissueParams.from_mapping(groups, "my.yaml")
+        cell_params(flat, {key: "my.yaml" for key in flat})
     assert info.value.name == name and info.value.source == "my.yaml"
     assert name in str(info.value)
 
@@ -100,7 +100,7 @@ def test_bad_parameters_name_the_parameter(groups, name) -> None:
 )
 def test_unusable_configurations_are_refused(groups, name) -> None:
     with pytest.raises(ConfigError) as info:
-        Tissue(params(**groups))
+        LatticeTissue(params(**groups))
     assert info.value.name == name
 
 
@@ -119,7 +119,7 @@ def test_lattice_block_in_uniaxial_tension_obeys_hooke() -> None:
     counts = (6, 8, 5)
     axes = [np.arange(n) * h for n, h in zip(counts, spacing)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    lattice = build_lattice(grid, young, 1000.0)
+    lattice = build_lattice(grid, young)
     x = grid.reshape(-1, 3)
     index = np.arange(x.shape[0]).reshape(counts)
     size = spacing * (np.array(counts) - 1)
@@ -146,10 +146,10 @@ def test_lattice_block_in_uniaxial_tension_obeys_hooke() -> None:
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_kernel_spring_forces_are_minus_k_u(backend) -> None:
     """The integrator's spring forces linearise to −K u (so the static test speaks for the dynamics)."""
-    tissue = Tissue()
+    tissue = LatticeTissue()
     lattice_a = tissue.muscle_nodes("A").size
     grid = tissue.nominal_positions[:lattice_a].reshape(*tissue.muscle_nodes("A").shape, 3)
-    lattice = build_lattice(grid, 5e4, 1050.0)
+    lattice = build_lattice(grid, 5e4)
     x0 = grid.reshape(-1, 3)
     rest = np.linalg.norm(x0[lattice.node_b] - x0[lattice.node_a], axis=1)
     u = 1e-7 * np.random.default_rng(0).standard_normal(x0.shape)
@@ -169,7 +169,7 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
     the table, which restrains the slight bowing that Poisson's ratio gives the top, and the
     aponeurosis couples B to A (measured: −2 %).
     """
-    tissue = Tissue(params(material={"gravity_preload": False}, table_friction=0.0))
+    tissue = LatticeTissue(params(material={"gravity_preload": False}, table_friction=0.0))
     for _ in range(600):
         tissue.step(DT)
     top = tissue.muscle_nodes("B")[:, :, -1].ravel()
@@ -185,7 +185,7 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
 
 def test_intact_object_at_rest_stays_put_for_ten_seconds() -> None:
     """Gravity preload makes the nominal geometry an equilibrium: drift < 1 µm over 10 s."""
-    tissue = Tissue()
+    tissue = LatticeTissue()
     point = tissue.params.attachment.point
     for _ in range(10_000):
         force = tissue.step(DT, point, np.zeros(3))
@@ -194,7 +194,7 @@ def test_intact_object_at_rest_stays_put_for_ten_seconds() -> None:
     assert tissue.n_intact == tissue.n_links and not tissue.break_events
 
 
-def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: Tissue) -> None:
+def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: LatticeTissue) -> None:
     tissue = pulled_intact
     x = tissue.positions
     assert np.isfinite(x).all() and np.abs(tissue.velocities).max() < 0.05
@@ -205,8 +205,8 @@ def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: T
     assert tissue.link_tension.max() < tissue.link_break_force
 
 
-def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: Tissue) -> None:
-    tissue = Tissue()
+def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: LatticeTissue) -> None:
+    tissue = LatticeTissue()
     cut_all_passages(tissue)
     assert tissue.n_intact == 0 and len(tissue.cut_events) == tissue.n_links
     assert {e.passage for e in tissue.cut_events} == set(range(5))
@@ -219,7 +219,7 @@ def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: Tissue) -> 
 
 
 def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
-    tissue = Tissue(params(aponeurosis={"break_stress": 2000.0}))  # 0.6 N per link
+    tissue = LatticeTissue(params(aponeurosis={"break_stress": 2000.0}))  # 0.6 N per link
     pull(tissue, 0.2)
     assert tissue.break_events and not tissue.cut_events
     broken = {e.link for e in tissue.break_events}
@@ -231,8 +231,8 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 # ---------------------------------------------------------------- determinism, backends, read-outs
 
 
-def _scripted_run(backend: str) -> Tissue:
-    tissue = Tissue(params(integration={"kernel": backend}))
+def _scripted_run(backend: str) -> LatticeTissue:
+    tissue = LatticeTissue(params(integration={"kernel": backend}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])
@@ -258,7 +258,7 @@ def test_numba_and_numpy_backends_agree() -> None:
 
 
 def test_read_outs_at_rest() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     p = tissue.params
     assert tissue.n_nodes == 2 * 16 * 6 * 5 and tissue.n_links == 16 * 5
     ends = tissue.link_endpoints()
@@ -278,7 +278,7 @@ def test_read_outs_at_rest() -> None:
 
 
 def test_step_rejects_bad_input() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     with pytest.raises(ValueError, match="dt"):
         tissue.step(0.0)
     with pytest.raises(ValueError, match="tool_pos"):

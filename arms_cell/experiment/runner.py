@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.control.computed_torque import CUTTING_SPECS
 from arms_cell.control.impedance import PULLING_SPECS
 from arms_cell.control.tasks import CuttingArmTask, PullingArmTask
@@ -32,7 +33,6 @@ from arms_cell.experiment.metrics import RunFigures, RunTotals, StepSample, make
 from arms_cell.model.arms import ARM_SPECS
 from arms_cell.params import ParamSpec, read_parameter_file, resolve
 from arms_cell.sim.scene import SCENE_SPECS, Scene
-from arms_cell.sim.tissue import TISSUE_SPECS, TissueParams
 from arms_cell.supervisor.passages import SUPERVISOR_SPECS, Supervisor, knife_reach
 from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, encode
 from arms_cell.bag.recording import RECORDER_SPECS
@@ -49,7 +49,7 @@ RUN_SPECS: list[ParamSpec] = [
 #: Every parameter of the cell (the groups of config/cell.yaml).
 CELL_SPECS: list[ParamSpec] = (
     ARM_SPECS + SCENE_SPECS + CAMERA_SPECS + CUTTING_SPECS + PULLING_SPECS + SUPERVISOR_SPECS
-    + TISSUE_SPECS + RUN_SPECS + LOCKSTEP_SPECS + RECORDER_SPECS
+    + TissueParams.specs("tissue") + RUN_SPECS + LOCKSTEP_SPECS + RECORDER_SPECS
 )
 
 
@@ -79,7 +79,7 @@ class InProcessCell:
 
     def __init__(self, params: Mapping[str, Any], gui: bool = False) -> None:
         self.params = dict(params)
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=gui)
+        self.scene = Scene(self.params, TissueParams.from_values(self.params, "tissue"), gui=gui)
         self.dt = self.scene.dt
         self.camera = Camera(camera_params(self.params))
         q_cut = np.asarray(self.params["cutting_arm.initial_posture"])

@@ -21,6 +21,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ArmsCellError
 from arms_cell.experiment.runner import RUN_SPECS
 from arms_cell.model.arms import ARM_NAMES, ARM_SPECS
@@ -31,7 +32,6 @@ from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.sim.bullet_arm import CommandError
 from arms_cell.sim.scene import SCENE_SPECS, Scene
-from arms_cell.sim.tissue import TISSUE_SPECS, TissueParams
 from arms_cell.timing import LOCKSTEP_SPECS, camera_schedule
 from arms_cell.vision.camera import CAMERA_SPECS
 
@@ -43,10 +43,10 @@ EXIT_SAFE_STOP = 3
 class SimNode(DrainingNode):
     def __init__(self) -> None:
         super().__init__("sim")
-        specs = ARM_SPECS + SCENE_SPECS + TISSUE_SPECS + LOCKSTEP_SPECS + MAX_TIME_SPEC + [
+        specs = ARM_SPECS + SCENE_SPECS + TissueParams.specs("tissue") + LOCKSTEP_SPECS + MAX_TIME_SPEC + [
             s for s in CAMERA_SPECS if s.name in ("camera.rate_hz", "camera.latency")]
         self.params = declare_and_validate(self, specs)
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=self.params["sim.gui"])
+        self.scene = Scene(self.params, TissueParams.from_values(self.params, "tissue"), gui=self.params["sim.gui"])
         self.dt = self.scene.dt
         self.schedule = camera_schedule(self.params)
         self.names = {arm: self.scene.models[arm].joint_names for arm in ARM_NAMES}
@@ -224,7 +224,7 @@ class SimNode(DrainingNode):
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.scene.close()
-        self.scene = Scene(self.params, TissueParams.from_parameters(self.params), gui=self.params["sim.gui"])
+        self.scene = Scene(self.params, TissueParams.from_values(self.params, "tissue"), gui=self.params["sim.gui"])
         self.commands, self.next_marker_step, self.next_pose_step = {}, 0, 0
         response.success, response.message = True, "reset to t = 0"
         if self.started:

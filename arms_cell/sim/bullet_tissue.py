@@ -44,19 +44,12 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim._kernels import spring_forces_numpy
+from arms_cell.sim.lattice import SHEAR_PER_YOUNG
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
-from arms_cell.sim.tissue import (
-    PREFIX,
-    SHEAR_PER_YOUNG,
-    TissueDivergedError,
-    TissueModel,
-    TissueParams,
-    as_vector3,
-    lumped_masses,
-    muscle_grids,
-)
+from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
 
 NEO_HOOKEAN_SHEAR = 4.0 / 3.0  # μ_NH / μ_L
 NEO_HOOKEAN_BULK_SHIFT = 5.0 / 6.0  # (λ_NH − λ_L) / μ_L
@@ -97,7 +90,7 @@ def load_soft_body(client: BulletClient, grid: np.ndarray, node_mass: float, you
                 NeoHookeanDamping=NEO_HOOKEAN_DAMPING * stiffness_damping, frictionCoeff=friction,
                 collisionMargin=margin, useSelfCollision=0, useFaceContact=0)
         except pybullet.error as error:
-            raise ConfigError(f"{PREFIX}.backend", "pybullet",
+            raise ConfigError("tissue.backend", "pybullet",
                               f"a PyBullet world reset with RESET_USE_DEFORMABLE_WORLD ({error})") from None
 
 
@@ -153,8 +146,7 @@ class BulletTissue(TissueModel):
     def __init__(self, params: TissueParams | None = None, dt: float = 1e-3,
                  client: BulletClient | None = None, table: int | None = None) -> None:
         p = params if params is not None else TissueParams.default()
-        grids = muscle_grids(p.geometry, p.mesh)
-        super().__init__(p, grids, np.concatenate([lumped_masses(g, p.material.density) for g in grids]))
+        super().__init__(p)
         self._dt = float(dt)
         self._owns_world = client is None
         if client is None:
@@ -167,7 +159,7 @@ class BulletTissue(TissueModel):
             CarriedSoftBody(client, grid, self._mass[nodes.ravel()], self._fixed[nodes.ravel()],
                             p.material.young_modulus, p.material.stiffness_damping, p.table_friction,
                             p.pybullet.contact_radius)
-            for grid, nodes in zip(grids, (self._index["A"], self._index["B"]))]
+            for grid, nodes in zip(self._grids, (self._index["A"], self._index["B"]))]
         self._split = self._index["B"].min()
         if p.material.gravity_preload and p.gravity > 0.0:
             for _ in range(round(p.pybullet.settle_time / self._dt)):

@@ -1,13 +1,13 @@
 """The cell in PyBullet: two torque-controlled LWRs, the table, and the tissue coupled to them.
 
 PyBullet integrates the arms (and carries the table for viewers). The muscles and the
-aponeurosis are integrated by the backend ``tissue.backend`` names: the default
-:class:`~arms_cell.sim.tissue.Tissue` lattice, or PyBullet's own Neo-Hookean soft bodies
-(:class:`~arms_cell.sim.bullet_tissue.BulletTissue`, in the same world, about 500× slower;
-see README). The coupling is explicit: each control period the pulling tool's position and
-velocity go to the tissue, whose grip force on the object comes back as the opposite force
-on the tool link (and as the measured wrench of the cell's force sensor). The arms collide
-with nothing; the cutting model is the knife's interaction with the object.
+aponeurosis are integrated by the backend ``tissue.backend`` names: the default lattice
+(:class:`~arms_cell.sim.lattice_tissue.LatticeTissue`), or PyBullet's own Neo-Hookean soft
+bodies (:class:`~arms_cell.sim.bullet_tissue.BulletTissue`, in the same world, about 500×
+slower; see README). The coupling is explicit: each control period the pulling tool's
+position and velocity go to the tissue, whose grip force on the object comes back as the
+opposite force on the tool link (and as the measured wrench of the cell's force sensor). The
+arms collide with nothing; the cutting model is the knife's interaction with the object.
 
 One :meth:`Scene.step` = one control period: torques checked and clamped, the tissue's
 forces for the period, the tool force applied, PyBullet stepped, the tissue read back, then
@@ -24,13 +24,15 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.model.arms import ARM_NAMES, load_arm
 from arms_cell.model.robot import ArmModel
 from arms_cell.params import ParamSpec
 from arms_cell.sim.bullet_arm import BulletArm
 from arms_cell.sim.bullet_tissue import BulletTissue
-from arms_cell.sim.tissue import Tissue, TissueModel, TissueParams
+from arms_cell.sim.lattice_tissue import LatticeTissue
+from arms_cell.sim.tissue_model import TissueModel
 from arms_cell.vision.truth import true_guide_line, xy_error_to_line
 
 SCENE_SPECS: list[ParamSpec] = [
@@ -73,7 +75,7 @@ class Scene:
         self.client.setTimeStep(self.dt)
         self._add_table(tissue_params.geometry.table_height)
         self.tissue: TissueModel = (BulletTissue(tissue_params, self.dt, self.client, self.table) if soft
-                                    else Tissue(tissue_params))
+                                    else LatticeTissue(tissue_params))
         self.models: dict[str, ArmModel] = {arm: load_arm(arm, params) for arm in ARM_NAMES}
         self.arms = {
             arm: BulletArm(self.client, arm, model, np.asarray(params[f"{arm}.initial_posture"]))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from arms_cell.sim.tissue import TissueModel
+from arms_cell.sim.tissue_model import TissueModel
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,253 @@
+"""What every tissue backend shares: two muscles joined by the aponeurosis (§II-B), the grip, the knife.
+
+:class:`TissueModel` holds the object's nodes, its aponeurosis links, the pulling tool's grip,
+the knife and the read-outs; a backend integrates the muscles: the default mass-spring
+lattice (:mod:`arms_cell.sim.lattice_tissue`) or PyBullet's soft bodies
+(:mod:`arms_cell.sim.bullet_tissue`), as ``tissue.backend`` says. The nodes are those of the
+muscles' grids (:mod:`arms_cell.sim.lattice`, which also lumps their masses).
+
+Muscle A is fixed at its outer face; muscle B is free and slides on the table with Coulomb
+friction μ (``table_friction``). The aponeurosis is one link from node (i, k) of A's cutting
+face to node (i, k) of B's (every ``stride_x``-th along x and ``stride_z``-th along z), of
+rest length the gap. With A_s the area of A's cutting face and L links, each link gets the
+share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), damping
+``damping_per_area`` × a (N s/m), and it breaks when its tension exceeds ``break_stress`` × a.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+import numpy as np
+
+from arms_cell.config.tissue import TissueParams
+from arms_cell.errors import ArmsCellError, ConfigError
+from arms_cell.sim.cutting import BreakEvent, CutEvent, MuscleDamageDetector, links_cut_along
+from arms_cell.sim.lattice import lumped_masses, muscle_grids
+
+
+class TissueDivergedError(ArmsCellError, FloatingPointError):
+    """The explicit integration produced non-finite values."""
+
+
+class TissueModel(ABC):
+    """What every tissue backend shares: the two muscles' nodes, the aponeurosis links, the
+    grip of the pulling tool, the knife, the event logs and the read-outs.
+
+    Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid); link j
+    joins ``link_nodes[j, 0]`` on A's cutting face to ``link_nodes[j, 1]`` on B's. A backend
+    supplies :meth:`step`; it keeps ``_x``/``_v`` current and writes each link's axial force
+    into ``_link_tension``, and the links it must stop applying are those with ``_intact`` false.
+    """
+
+    def __init__(self, params: TissueParams) -> None:
+        self.params = params
+        p = params
+        self._grids = muscle_grids(p.geometry, p.mesh)
+        self._nominal = np.concatenate([grid.reshape(-1, 3) for grid in self._grids])
+        self._mass = np.concatenate([lumped_masses(grid, p.material.density) for grid in self._grids])
+        shape_a, shape_b = (grid.shape[:3] for grid in self._grids)
+        n_a = int(np.prod(shape_a))
+        self._index = {"A": np.arange(n_a).reshape(shape_a), "B": n_a + np.arange(self.n_nodes - n_a).reshape(shape_b)}
+        self._fixed = np.zeros(self.n_nodes, dtype=bool)
+        self._fixed[self._index["A"][:, 0, :].ravel()] = True
+        self._faces = {"A": (self._index["A"][:, -1, :], -1), "B": (self._index["B"][:, 0, :], +1)}
+
+        stride = (slice(None, None, p.aponeurosis.stride_x), slice(None, None, p.aponeurosis.stride_z))
+        self._link_nodes = np.stack([self._faces["A"][0][stride].ravel(), self._faces["B"][0][stride].ravel()],
+                                    axis=1).astype(np.int64)
+        area_per_link = _surface_area(self._nominal[self._faces["A"][0]]) / len(self._link_nodes)
+        self._break_force = p.aponeurosis.break_stress * area_per_link
+        n_links = len(self._link_nodes)
+        self._link_stiffness = np.full(n_links, p.aponeurosis.stiffness_per_area * area_per_link)  # N/m
+        self._link_damping = np.full(n_links, p.aponeurosis.damping_per_area * area_per_link)  # N s/m
+        ends = self._nominal[self._link_nodes]
+        self._link_rest_length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+        self._intact = np.ones(self.n_links, dtype=np.bool_)
+        self._link_tension = np.zeros(self.n_links)
+        self._x = self._nominal.copy()
+        self._v = np.zeros_like(self._x)
+        self.time = 0.0
+        self._knife_previous: np.ndarray | None = None
+        self.damage = MuscleDamageDetector(p.cutting.damage_tolerance)
+        self.cut_events: list[CutEvent] = []
+        self.break_events: list[BreakEvent] = []
+
+    # ------------------------------------------------------------------ API
+
+    @abstractmethod
+    def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
+        """Advance by ``dt`` s; returns the force (N) the pulling tool exerts on the object.
+
+        ``tool_pos``/``tool_vel`` (m, m/s, world) are the pulling tool's at the start of the
+        period. Without ``tool_pos`` the object is free and the result is zero.
+        """
+
+    def world_stepped(self) -> None:
+        """Called by the scene after each PyBullet step (for backends that PyBullet integrates)."""
+
+    def attach(self, point: Any) -> np.ndarray:
+        """Grip the muscle-B nodes within ``attachment.radius`` of ``point`` (m); returns their indices.
+
+        Each gripped node i is tied to the tool point p by k_i (p + r_i − x_i) + c_i (v_p − v_i),
+        r_i its offset from ``point`` when gripped, with k_i, c_i the totals split in proportion to
+        the node masses (so the grip pulls its nodes as one rigid block).
+        """
+        point = np.asarray(point, dtype=float)
+        nodes_b = self._index["B"].ravel()
+        distance = np.linalg.norm(self._nominal[nodes_b] - point, axis=1)
+        gripped = nodes_b[distance <= self.params.attachment.radius]
+        if gripped.size == 0:
+            raise ConfigError("tissue.attachment.point", point.tolist(),
+                              f"within radius {self.params.attachment.radius} m of a muscle-B node "
+                              f"(nearest is {distance.min():.4g} m away)")
+        share = self._mass[gripped] / self._mass[gripped].sum()
+        self._attach_nodes = gripped.astype(np.int64)
+        self._attach_offset = np.ascontiguousarray(self._x[gripped] - point)
+        self._attach_stiffness = self.params.attachment.stiffness * share
+        self._attach_damping = self.params.attachment.damping * share
+        self._attach_weight = share
+        return self._attach_nodes.copy()
+
+    def cut(self, knife_tip: Any, passage: int = -1) -> np.ndarray:
+        """Apply the knife at ``knife_tip`` (m): cut links (swept from the previous tip), check damage.
+
+        Returns the indices of the links cut now; they stop acting at once. Each cut is
+        recorded in ``cut_events``; knife entries into a muscle in ``damage``.
+        """
+        tip = as_vector3(knife_tip, "knife_tip")
+        start = tip if self._knife_previous is None else self._knife_previous
+        ends = self.link_endpoints()
+        cutting = self.params.cutting
+        hit = links_cut_along(start, tip, ends[:, 0], ends[:, 1], cutting.tolerance, cutting.edge_allowance) & self._intact
+        cut = np.flatnonzero(hit)
+        position = (float(tip[0]), float(tip[1]), float(tip[2]))
+        if cut.size:
+            self.cut_events.extend(CutEvent(self.time, int(i), position, passage) for i in cut)
+            self._sever(cut)
+        self.damage.update(self.time, tip, passage,
+                           {m: (self.face_positions(m), side) for m, (_, side) in self._faces.items()})
+        self._knife_previous = tip
+        return cut
+
+    def lift_knife(self) -> None:
+        """Forget the previous knife tip, so that the next cut() is not swept from it."""
+        self._knife_previous = None
+
+    # ------------------------------------------------------------------ read-outs
+
+    @property
+    def n_nodes(self) -> int:
+        return self._nominal.shape[0]
+
+    @property
+    def n_links(self) -> int:
+        return len(self._link_nodes)
+
+    @property
+    def n_intact(self) -> int:
+        return int(self._intact.sum())
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Node positions (N, 3), m (a copy)."""
+        return self._x.copy()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Node velocities (N, 3), m/s (a copy)."""
+        return self._v.copy()
+
+    @property
+    def nominal_positions(self) -> np.ndarray:
+        """Node positions at rest (N, 3), m (a copy)."""
+        return self._nominal.copy()
+
+    @property
+    def masses(self) -> np.ndarray:
+        """Node masses (N,), kg."""
+        return self._mass.copy()
+
+    @property
+    def fixed(self) -> np.ndarray:
+        """(N,) bool: the nodes held fixed (muscle A's outer face)."""
+        return self._fixed.copy()
+
+    def muscle_nodes(self, muscle: str) -> np.ndarray:
+        """Indices of muscle "A" or "B"'s nodes, shaped like its (nx, ny, nz) grid."""
+        return self._index[muscle].copy()
+
+    def face_positions(self, muscle: str) -> np.ndarray:
+        """Current positions of a muscle's cutting-face nodes, (nodes_x, nodes_z, 3), m."""
+        return self._x[self._faces[muscle][0]]
+
+    @property
+    def link_nodes(self) -> np.ndarray:
+        """(L, 2) node indices of each link: (node on A's face, node on B's face)."""
+        return self._link_nodes.copy()
+
+    @property
+    def link_rest_length(self) -> np.ndarray:
+        """(L,) rest length of each link (the faces' gap), m."""
+        return self._link_rest_length.copy()
+
+    def link_endpoints(self) -> np.ndarray:
+        """(L, 2, 3) positions of the two nodes of every link, m."""
+        return self._x[self._link_nodes]
+
+    @property
+    def intact(self) -> np.ndarray:
+        """(L,) bool: links neither cut nor broken."""
+        return self._intact.copy()
+
+    def intact_link_nodes(self) -> np.ndarray:
+        """(2 L_intact, 3) positions of the nodes of the intact links (the camera's raw input), m."""
+        return self.link_endpoints()[self._intact].reshape(-1, 3)
+
+    @property
+    def link_tension(self) -> np.ndarray:
+        """(L,) axial force of each link at the last (sub)step (N, > 0 stretched; 0 once severed)."""
+        return self._link_tension.copy()
+
+    @property
+    def link_break_force(self) -> float:
+        """Tension (N) beyond which a link breaks: break_stress × surface area per link."""
+        return self._break_force
+
+    @property
+    def attachment_nodes(self) -> np.ndarray:
+        """Indices of the gripped muscle-B nodes."""
+        return self._attach_nodes.copy()
+
+    def attachment_position(self) -> np.ndarray:
+        """Where the grip is now: Σ w_i (x_i − r_i), mass weights w_i (m; the attach point when gripped)."""
+        return self._attach_weight @ (self._x[self._attach_nodes] - self._attach_offset)
+
+    # ------------------------------------------------------------------ internals
+
+    def _sever(self, links: np.ndarray) -> None:
+        self._intact[links] = False
+        self._link_tension[links] = 0.0
+
+    def _break_overloaded_links(self) -> None:
+        over = np.flatnonzero(self._intact & (self._link_tension > self._break_force))
+        if over.size == 0:
+            return
+        self.break_events.extend(BreakEvent(self.time, int(i), float(self._link_tension[i])) for i in over)
+        self._sever(over)
+
+
+def _surface_area(face: np.ndarray) -> float:
+    """Area (m²) of a structured (n, m, 3) surface of quads, each split into two triangles."""
+    p00, p10, p01, p11 = face[:-1, :-1], face[1:, :-1], face[:-1, 1:], face[1:, 1:]
+    return float(0.5 * (np.linalg.norm(np.cross(p10 - p00, p11 - p00), axis=-1).sum()
+                        + np.linalg.norm(np.cross(p11 - p00, p01 - p00), axis=-1).sum()))
+
+
+def as_vector3(value: Any, name: str) -> np.ndarray:
+    """``value`` as 3 finite floats, or ValueError naming ``name``."""
+    vector = np.asarray(value, dtype=float)
+    if vector.shape != (3,) or not np.isfinite(vector).all():
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    return vector
