@@ -24,15 +24,13 @@ from arms_cell.sim.bullet_tissue import BulletTissue
 from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tissue_scenario import run_cutting_scenario
 
-#: the next finer mesh, and what it needs changed (19 x 7 x 6 is unstable at the default 0.5 ms substep)
-FINER = {(13, 5, 4): ((16, 6, 5), {}),
-         (16, 6, 5): ((19, 7, 6), {"tissue.integration.max_substep": 2.5e-4})}
+#: the next finer mesh (the lattice takes the substeps its stability needs)
+FINER = {(13, 5, 4): (16, 6, 5), (16, 6, 5): (19, 7, 6)}
 
 
-def tissue_params(mesh: tuple[int, int, int], **overrides: float) -> TissueParams:
+def tissue_params(mesh: tuple[int, int, int]) -> TissueParams:
     flat = read_parameter_file(share_path("config", "cell.yaml"), "sim")
     flat.update(zip(("tissue.mesh.nodes_x", "tissue.mesh.nodes_y", "tissue.mesh.nodes_z"), mesh))
-    flat.update(overrides)
     return TissueParams.from_values(flat, "tissue")
 
 
@@ -43,10 +41,10 @@ def main() -> None:
     mesh = tuple(parser.parse_args().mesh)
     LatticeTissue(tissue_params(mesh)).step(1e-3)  # load the compiled numba kernel before timing
     rows = {}
-    finer, finer_overrides = FINER.get(mesh, (mesh, {}))
+    finer = FINER.get(mesh, mesh)
     for name, build in (("lattice", lambda: LatticeTissue(tissue_params(mesh))),
                         ("pybullet", lambda: BulletTissue(tissue_params(mesh))),
-                        (f"lattice {finer}", lambda: LatticeTissue(tissue_params(finer, **finer_overrides)))):
+                        (f"lattice {finer}", lambda: LatticeTissue(tissue_params(finer)))):
         began = time.perf_counter()
         tissue = build()
         setup = time.perf_counter() - began

@@ -11,7 +11,6 @@ resolutions. Cell: the in-process runner of experiment 2 (scene + camera + both 
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 
@@ -21,19 +20,15 @@ from arms_cell.config.tissue import TissueParams
 from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
 from arms_cell.resources import share_path
 from arms_cell.sim.scene import Scene
-from arms_cell.sim.lattice_tissue import LatticeTissue
 
 MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6)]  # nodes per muscle (x, y, z); 16x6x5 is the default
 
 
 def tissue_params(params: dict, mesh: tuple[int, int, int]) -> TissueParams:
-    """The configured tissue at another resolution, with a stable substep dividing the period."""
+    """The configured tissue at another resolution, its substeps limited by stability alone."""
     flat = dict(params)
     flat.update(zip(("tissue.mesh.nodes_x", "tissue.mesh.nodes_y", "tissue.mesh.nodes_z"), mesh))
-    flat["tissue.integration.max_substep"] = 1e-5
-    probe = LatticeTissue(TissueParams.from_values(flat, "tissue"))
-    period = params["sim.control_period"]
-    flat["tissue.integration.max_substep"] = period / math.ceil(period / (0.9 * probe.stable_substep))
+    flat["tissue.integration.max_substep"] = params["sim.control_period"]
     return TissueParams.from_values(flat, "tissue")
 
 

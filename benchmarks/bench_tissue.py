@@ -12,7 +12,6 @@ estimated one with the PyBullet arms (about 0.05 ms per period, DESIGN.md).
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
@@ -27,11 +26,9 @@ MESHES = [(13, 5, 4), (16, 6, 5), (19, 7, 6), (22, 8, 7)]  # nodes per muscle (x
 
 
 def make_tissue(mesh: tuple[int, int, int], backend: str) -> LatticeTissue:
-    """A tissue at this resolution, with the largest substep dividing the period that is stable."""
+    """A tissue at this resolution whose substeps only stability limits (max_substep = the period)."""
     groups = {"mesh": dict(zip(("nodes_x", "nodes_y", "nodes_z"), mesh)),
-              "integration": {"kernel": backend, "max_substep": 1e-5}}
-    probe = LatticeTissue(TissueParams.from_values(flatten(groups, "tissue."), "tissue"))
-    groups["integration"]["max_substep"] = PERIOD / math.ceil(PERIOD / (0.9 * probe.stable_substep))
+              "integration": {"kernel": backend, "max_substep": PERIOD}}
     return LatticeTissue(TissueParams.from_values(flatten(groups, "tissue."), "tissue"))
 
 
@@ -65,7 +62,7 @@ def main() -> None:
             tissue.step(PERIOD)  # compile / warm up
             step, cut = time_periods(tissue, periods)
             total = step + cut
-            substeps = round(PERIOD / tissue.params.integration.max_substep)
+            substeps = tissue.substeps(PERIOD)
             print(f"{'x'.join(map(str, mesh)):>12} {tissue.n_nodes:>6} {tissue.n_springs:>7} {tissue.n_links:>5} "
                   f"{substeps:>3} {backend:>6} {step * 1e3:>8.3f} {cut * 1e3:>7.3f} {total * 1e3:>8.3f} "
                   f"{PERIOD / total:>10.2f} {PERIOD / (total + ARMS_COST):>9.2f}")

@@ -150,6 +150,11 @@ def test_settled_object_stays_at_rest_under_its_grip(coarse: BulletTissue) -> No
     assert start[bottom, 2].min() > p.geometry.table_height - 1e-4  # on the table, not in it
 
 
+def test_one_pybullet_step_per_period(coarse: BulletTissue) -> None:
+    assert coarse.substeps(DT) == 1
+    assert coarse.integration_note(DT).startswith("pybullet 8 × 4 × 3: ")
+
+
 def test_bad_step_input_is_refused(coarse: BulletTissue) -> None:
     with pytest.raises(ValueError, match="time step"):
         coarse.step(2e-3)

@@ -1,4 +1,4 @@
-"""The tissue: parameters, calibration of E, rest, gravity, pulling, links, determinism."""
+"""The tissue: parameters, calibration of E, substeps, rest, gravity, pulling, links, determinism."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from arms_cell.params import read_parameter_file
 from arms_cell.resources import share_path
 from arms_cell.sim import _kernels
 from arms_cell.sim.lattice import build_lattice, static_displacement, stiffness_matrix
-from arms_cell.sim.lattice_tissue import LatticeTissue
+from arms_cell.sim.lattice_tissue import STABILITY_MARGIN, LatticeTissue
 
 DT = 1e-3  # s, the cell's control period
 PULL = np.array([0.0, 100.0, 0.0])  # N, the paper's pulling force
@@ -93,7 +93,6 @@ def test_bad_parameters_name_the_parameter(groups, name) -> None:
 @pytest.mark.parametrize(
     "groups, name",
     [
-        ({"integration": {"max_substep": 2e-3}}, "tissue.integration.max_substep"),  # unstable
         ({"mesh": {"nodes_y": 3}}, "tissue.mesh.nodes_y"),  # cells too long along y
         ({"attachment": {"point": [0.40, 0.28, 0.45]}}, "tissue.attachment.point"),  # off muscle B
     ],
@@ -178,6 +177,42 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
     expected = p.material.density * p.gravity * p.geometry.height ** 2 / (2.0 * p.material.young_modulus)
     assert sag == pytest.approx(expected, rel=0.05)
     assert np.abs(tissue.velocities).max() < 1e-3  # settled
+
+
+# ---------------------------------------------------------------- substeps
+
+
+def test_default_tissue_takes_two_substeps_per_period() -> None:
+    tissue = LatticeTissue()
+    assert tissue.substeps(DT) == 2
+    assert tissue.integration_note(DT) == ("lattice 16 × 6 × 5: 2 substeps of 0.5 ms per 1 ms period "
+                                           "(max_substep 0.5 ms, stable below 0.58 ms)")
+
+
+@pytest.mark.parametrize(
+    "groups",
+    [
+        {"material": {"young_modulus": 1e5}},
+        {"aponeurosis": {"stride_x": 2}},  # half the links, each twice as stiff
+        {"material": {"young_modulus": 1e5}, "aponeurosis": {"stride_x": 2}},
+        {"attachment": {"stiffness": 1e6}},
+    ],
+)
+def test_stiffer_tissue_takes_more_substeps_and_stays_stable(groups) -> None:
+    """The substep is the longest dividing the period within max_substep and 0.9 of the stable
+    step; the tissue then stays finite and bounded under a tool dragging muscle B at 20 mm/s."""
+    tissue = LatticeTissue(params(**groups))
+    n = tissue.substeps(DT)
+    longest = min(tissue.params.integration.max_substep, STABILITY_MARGIN * tissue.stable_substep)
+    assert n > 2 and DT / n <= longest < DT / (n - 1)
+    assert tissue.integration_note(DT).startswith(f"lattice 16 × 6 × 5: {n} substeps of")
+    start = np.array(tissue.params.attachment.point)
+    velocity = np.array([0.0, 0.02, 0.0])
+    for i in range(200):
+        force = tissue.step(DT, start + velocity * i * DT, velocity)
+    assert np.isfinite(tissue.positions).all() and np.abs(tissue.velocities).max() < 0.05
+    assert np.abs(tissue.positions - tissue.nominal_positions).max() < 0.01
+    assert 0.0 < force[1] < 50.0
 
 
 # ---------------------------------------------------------------- rest, stability, pulling

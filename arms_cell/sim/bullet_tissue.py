@@ -204,6 +204,17 @@ class BulletTissue(TissueModel):
             self.world_stepped()
         return tool_force
 
+    def substeps(self, dt: float) -> int:
+        """1: each period is one PyBullet world step."""
+        return 1
+
+    def integration_note(self, dt: float) -> str:
+        """The mesh and PyBullet's implicit step, one per period."""
+        mesh = self.params.mesh
+        return (f"pybullet {mesh.nodes_x} × {mesh.nodes_y} × {mesh.nodes_z}: Neo-Hookean FEM soft bodies, one "
+                f"implicit PyBullet step of {self._dt * 1e3:.3g} ms per period; links, grip and drag applied once "
+                "per period")
+
     def world_stepped(self) -> None:
         """Read the nodes back after a world step: x from PyBullet, v by finite difference."""
         x = self._read_positions()

@@ -13,10 +13,20 @@ A's outer face clamped). Without it the nominal geometry is stress-free and sags
 Damping: c = β k on every spring (``stiffness_damping`` β, s) and a drag −α m v on every node
 (``mass_damping`` α, 1/s).
 
-Stability of the explicit step h (semi-implicit Euler) requires h² ω² + 2 h γ < 4 (the scalar
-oscillator's exact bound, with c h/m < 2 as its damping part); ω² and γ are bounded by
+Substeps. The explicit step h (semi-implicit Euler) is stable when h² ω² + 2 h γ < 4 (the
+scalar oscillator's exact bound, with c h/m < 2 as its damping part); ω² and γ are bounded by
 Gershgorin, ω² ≤ 2 max_i Σk_i/m_i and γ ≤ α + 2 max_i Σc_i/m_i over every spring, link and
-coupling at node i, and the construction refuses a substep that breaks the bound.
+grip coupling at node i, which gives the stable step h_s = (√(γ² + 4ω²) − γ) / ω². A period
+dt is integrated in n substeps, n the smallest integer with
+
+    dt / n ≤ integration.max_substep   and   dt / n ≤ 0.9 h_s,
+
+so a stiffer material, fewer and stiffer links or a stiffer grip take more substeps rather
+than being refused. At h = h_s a mode at the bounds' ω and γ would have an amplification
+factor of modulus 1 (it would ring without decaying); the 10 % margin keeps it decaying and
+covers the geometric stiffness T/l of stretched springs, which the bound (from the axial k
+alone) leaves out. At the defaults h_s = 0.58 ms, 0.9 h_s = 0.52 ms, and max_substep = 0.5 ms
+decides: 2 substeps per 1 ms period.
 """
 
 from __future__ import annotations
@@ -27,10 +37,11 @@ from typing import Any
 import numpy as np
 
 from arms_cell.config.tissue import TissueParams
-from arms_cell.errors import ConfigError
 from arms_cell.sim import _kernels
 from arms_cell.sim.lattice import build_lattice, static_displacement
 from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
+
+STABILITY_MARGIN = 0.9  # substeps are at most this fraction of the stable step h_s
 
 
 class LatticeTissue(TissueModel):
@@ -89,17 +100,8 @@ class LatticeTissue(TissueModel):
         u = static_displacement(x, node_a, node_b, stiffness, load, constrained)
         return length - np.einsum("ij,ij->i", d / length[:, None], u[node_b] - u[node_a])
 
-    def _check_stability(self) -> None:
-        """Refuse a max_substep beyond the Gershgorin bound h² ω² + 2 h γ < 4 (module docstring)."""
-        h = self.params.integration.max_substep
-        h_max = self.stable_substep
-        if h >= h_max:
-            raise ConfigError("tissue.integration.max_substep", h,
-                              f"< {h_max:.3g} s for this mesh, material, aponeurosis and tool coupling")
-
-    @property
-    def stable_substep(self) -> float:
-        """Largest h with h² ω²_max + 2 h γ_max < 4 for the current springs and coupling (s)."""
+    def _gershgorin_step(self) -> float:
+        """Largest h with h² ω²_max + 2 h γ_max < 4 for the current springs and grip (s)."""
         def per_node(values: np.ndarray) -> np.ndarray:
             return (np.bincount(self._spring_a, values, self.n_nodes)
                     + np.bincount(self._spring_b, values, self.n_nodes))
@@ -115,14 +117,33 @@ class LatticeTissue(TissueModel):
 
     # ------------------------------------------------------------------ API
 
+    @property
+    def stable_substep(self) -> float:
+        """The stable step h_s of the springs, links and grip (s; module docstring)."""
+        return self._stable_substep
+
+    def substeps(self, dt: float) -> int:
+        """n = the fewest substeps of ``dt`` s with dt/n ≤ max_substep and ≤ 0.9 h_s (module docstring)."""
+        longest = min(self.params.integration.max_substep, STABILITY_MARGIN * self._stable_substep)
+        return max(1, math.ceil(dt / longest - 1e-9))
+
+    def integration_note(self, dt: float) -> str:
+        """E.g. "lattice 16 × 6 × 5: 2 substeps of 0.5 ms per 1 ms period (max_substep 0.5 ms, stable
+        below 0.58 ms)"."""
+        n = self.substeps(dt)
+        mesh = self.params.mesh
+        return (f"lattice {mesh.nodes_x} × {mesh.nodes_y} × {mesh.nodes_z}: {n} substep{'s' if n > 1 else ''} of "
+                f"{dt / n * 1e3:.3g} ms per {dt * 1e3:.3g} ms period (max_substep "
+                f"{self.params.integration.max_substep * 1e3:.3g} ms, stable below {self._stable_substep * 1e3:.2g} ms)")
+
     def attach(self, point: Any) -> np.ndarray:
-        """As :meth:`TissueModel.attach`, refusing a grip too stiff for the explicit substep."""
+        """As :meth:`TissueModel.attach`; the grip's stiffness enters the stable step."""
         gripped = super().attach(point)
-        self._check_stability()
+        self._stable_substep = self._gershgorin_step()
         return gripped
 
     def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
-        """Advance by ``dt`` s (in substeps ≤ max_substep); returns the force on the object (N).
+        """Advance by ``dt`` s in :meth:`substeps` substeps; returns the force on the object (N).
 
         ``tool_pos``/``tool_vel`` (m, m/s, world) are the pulling tool's at the start of the
         period; the tool is taken to move at that velocity during it. The result is the
@@ -132,7 +153,7 @@ class LatticeTissue(TissueModel):
         """
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a finite time > 0 s, got {dt!r}")
-        n_sub = max(1, math.ceil(dt / self.params.integration.max_substep - 1e-9))
+        n_sub = self.substeps(dt)
         coupled = tool_pos is not None
         p = self.params
         self._advance(

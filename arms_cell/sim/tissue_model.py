@@ -37,8 +37,9 @@ class TissueModel(ABC):
 
     Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid); link j
     joins ``link_nodes[j, 0]`` on A's cutting face to ``link_nodes[j, 1]`` on B's. A backend
-    supplies :meth:`step`; it keeps ``_x``/``_v`` current and writes each link's axial force
-    into ``_link_tension``, and the links it must stop applying are those with ``_intact`` false.
+    supplies :meth:`step`, :meth:`substeps` and :meth:`integration_note`; it keeps ``_x``/``_v``
+    current and writes each link's axial force into ``_link_tension``, and the links it must
+    stop applying are those with ``_intact`` false.
     """
 
     def __init__(self, params: TissueParams) -> None:
@@ -83,6 +84,14 @@ class TissueModel(ABC):
         ``tool_pos``/``tool_vel`` (m, m/s, world) are the pulling tool's at the start of the
         period. Without ``tool_pos`` the object is free and the result is zero.
         """
+
+    @abstractmethod
+    def substeps(self, dt: float) -> int:
+        """How many integration steps one period of ``dt`` s takes."""
+
+    @abstractmethod
+    def integration_note(self, dt: float) -> str:
+        """One line for the log: the backend, its mesh and how it integrates a period of ``dt`` s."""
 
     def world_stepped(self) -> None:
         """Called by the scene after each PyBullet step (for backends that PyBullet integrates)."""
