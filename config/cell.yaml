@@ -99,10 +99,11 @@
         surface_curvature: 1.0       # c, 1/m
         surface_lean: -0.1           # m of y per m of depth
         gap: 0.004                   # rest gap between the faces = link rest length
-      mesh:                          # nodes per muscle; 16 x 6 x 5 x 2 = 960 nodes
-        nodes_x: 16
-        nodes_y: 6
-        nodes_z: 5                   # levels at z = 0.27, 0.29, ..., 0.35 (Table II depths)
+      mesh:                          # nodes per muscle, 0: chosen from the geometry (16 x 6 x 5 x 2 = 960 here)
+        nodes_x: 0
+        nodes_y: 0                   # 0: for each muscle, from its mean width
+        nodes_z: 0                   # 5 here: levels at z = 0.27, 0.29, ..., 0.35 (Table II depths)
+        spacing: 0.02                # m, target node spacing of the counts at 0
       material:
         density: 1050.0              # kg/m^3
         young_modulus: 5.0e+4         # Pa; Poisson's ratio is 1/4 (central-force lattice)

@@ -20,7 +20,7 @@ DOMAIN = 74
 ONE_COARSE_PASSAGE = {
     **QUICK_MOVES,
     "backend: lattice": "backend: pybullet",
-    "nodes_x: 16": "nodes_x: 8", "nodes_y: 6\n": "nodes_y: 4\n", "nodes_z: 5 ": "nodes_z: 3 ",
+    "nodes_x: 0\n": "nodes_x: 8\n", "nodes_y: 0 ": "nodes_y: 4 ", "nodes_z: 0 ": "nodes_z: 3 ",
     "radius: 0.025": "radius: 0.04",  # the coarse mesh has no muscle-B node within 25 mm of the grip
     "max_passages: 7": "max_passages: 1",
     "settle_time: 1.0": "settle_time: 0.3",

@@ -14,7 +14,7 @@ from arms_cell.config.files import flatten
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim.bullet_tissue import BulletTissue, CarriedSoftBody, deformable_world, load_soft_body
-from arms_cell.sim.lattice import lumped_masses
+from arms_cell.sim.lattice import LatticeMesh, lumped_masses
 from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tet_mesh import consistent_face_loads, face_triangles, grid_mesh, kuhn_tetrahedra, write_vtk
 from arms_cell.sim.tissue_scenario import run_cutting_scenario
@@ -150,9 +150,12 @@ def test_settled_object_stays_at_rest_under_its_grip(coarse: BulletTissue) -> No
     assert start[bottom, 2].min() > p.geometry.table_height - 1e-4  # on the table, not in it
 
 
-def test_one_pybullet_step_per_period(coarse: BulletTissue) -> None:
-    assert coarse.substeps(DT) == 1
+def test_coarse_counts_are_taken_as_given_and_stepped_once_per_period(coarse: BulletTissue) -> None:
+    """8 × 4 × 3 cells are too elongated for the lattice's springs, not for PyBullet's tetrahedra."""
+    assert coarse.mesh == LatticeMesh(8, (4, 4), 3) and coarse.substeps(DT) == 1
     assert coarse.integration_note(DT).startswith("pybullet 8 × 4 × 3: ")
+    with pytest.raises(ConfigError, match="tissue.mesh.nodes_x"):
+        LatticeTissue(tissue_params(COARSE))
 
 
 def test_bad_step_input_is_refused(coarse: BulletTissue) -> None:

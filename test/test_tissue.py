@@ -1,23 +1,35 @@
-"""The tissue: parameters, calibration of E, substeps, rest, gravity, pulling, links, determinism."""
+"""The tissue: parameters, mesh choice, calibration of E, substeps, rest, gravity, pulling, links,
+determinism."""
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
 
 from arms_cell.config.cell import cell_params
 from arms_cell.config.files import flatten
-from arms_cell.config.tissue import TissueParams
+from arms_cell.config.tissue import MeshParams, TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.params import read_parameter_file
 from arms_cell.resources import share_path
 from arms_cell.sim import _kernels
-from arms_cell.sim.lattice import build_lattice, static_displacement, stiffness_matrix
+from arms_cell.sim.lattice import (
+    ELONGATION_BOUND,
+    LatticeMesh,
+    build_lattice,
+    resolve_mesh,
+    static_displacement,
+    stiffness_matrix,
+    worst_elongations,
+)
 from arms_cell.sim.lattice_tissue import STABILITY_MARGIN, LatticeTissue
 
 DT = 1e-3  # s, the cell's control period
 PULL = np.array([0.0, 100.0, 0.0])  # N, the paper's pulling force
 CONFIG = str(share_path("config", "cell.yaml"))
+CURVED = {"geometry": {"surface_curvature": 1.2}}  # too curved for 16 x 6 x 5 cells
 
 
 def params(**groups) -> TissueParams:
@@ -75,6 +87,8 @@ def test_config_file_holds_the_defaults() -> None:
         ({"material": 3.0}, "tissue.material"),
         ({"bogus": 1}, "tissue.bogus"),
         ({"mesh": {"nodes_x": 2.5}}, "tissue.mesh.nodes_x"),
+        ({"mesh": {"nodes_y": 1}}, "tissue.mesh.nodes_y"),
+        ({"mesh": {"spacing": 0.0}}, "tissue.mesh.spacing"),
         ({"integration": {"kernel": "cuda"}}, "tissue.integration.kernel"),
         ({"attachment": {"point": [0.4, 0.28]}}, "tissue.attachment.point"),
         ({"geometry": {"x_max": 0.2}}, "tissue.geometry.x_max"),
@@ -90,17 +104,86 @@ def test_bad_parameters_name_the_parameter(groups, name) -> None:
     assert name in str(info.value)
 
 
+def test_a_grip_off_muscle_b_is_refused() -> None:
+    with pytest.raises(ConfigError) as info:
+        LatticeTissue(params(attachment={"point": [0.40, 0.28, 0.45]}))
+    assert info.value.name == "tissue.attachment.point"
+
+
+# ---------------------------------------------------------------- mesh
+
+
+def test_default_mesh_is_chosen_from_the_geometry_as_16_6_5() -> None:
+    """Counts at 0 (the defaults) give the mesh the explicit defaults gave, to the bit."""
+    default = TissueParams.default()
+    assert (default.mesh.nodes_x, default.mesh.nodes_y, default.mesh.nodes_z) == (0, 0, 0)
+    assert resolve_mesh(default.geometry, default.mesh) == LatticeMesh(16, (6, 6), 5)
+    automatic, explicit = LatticeTissue(), LatticeTissue(params(mesh={"nodes_x": 16, "nodes_y": 6, "nodes_z": 5}))
+    assert automatic.mesh == explicit.mesh and str(automatic.mesh) == "16 × 6 × 5"
+    assert np.array_equal(automatic.nominal_positions, explicit.nominal_positions)
+    assert np.array_equal(automatic.masses, explicit.masses)
+    assert np.array_equal(automatic._rest_length, explicit._rest_length)
+
+
+def test_curved_surface_gets_a_mesh_with_positive_springs_and_steps_stably() -> None:
+    """Curvature 1.2 breaks the bound at 16 × 6 × 5 (and at every n_x × n_y × n_z shared by both
+    muscles up to 60 × 16 × 16); the chosen mesh refines x and gives muscle A one more node across."""
+    tissue = LatticeTissue(params(**CURVED))
+    assert tissue.mesh == LatticeMesh(17, (7, 6), 5)
+    for muscle, nodes in enumerate((tissue.muscle_nodes("A"), tissue.muscle_nodes("B"))):
+        assert nodes.shape == tissue.mesh.shape(muscle)
+        assert build_lattice(tissue.nominal_positions[nodes], 5e4).stiffness.min() > 0.0
+    assert tissue.n_links == 17 * 5
+    force = pull(tissue, 0.2)
+    assert np.isfinite(tissue.positions).all() and np.abs(tissue.velocities).max() < 0.1
+    assert 90.0 < force[1] < 110.0
+
+
+def test_chosen_meshes_keep_every_cell_within_the_bound() -> None:
+    """Random surfaces and spacings: the chosen counts keep q_α < 3 in every cell of both muscles,
+    or the geometry is refused by name; counts already within the bound are kept as given."""
+    rng = np.random.default_rng(0)
+    chosen_meshes = 0
+    for _ in range(16):
+        geometry = params(geometry={"surface_curvature": rng.uniform(-1.5, 1.5),
+                                    "surface_lean": rng.uniform(-0.3, 0.3)}).geometry
+        mesh = MeshParams(spacing=rng.uniform(0.015, 0.03))
+        try:
+            chosen = resolve_mesh(geometry, mesh)
+        except ConfigError as error:
+            assert error.name.startswith("tissue.mesh.nodes_") and "spacing" in error.allowed
+            continue
+        assert worst_elongations(geometry, chosen).max() < ELONGATION_BOUND
+        if chosen.nodes_y[0] == chosen.nodes_y[1]:
+            given = MeshParams(chosen.nodes_x, chosen.nodes_y[0], chosen.nodes_z)
+            assert resolve_mesh(geometry, given) == chosen
+        chosen_meshes += 1
+    assert chosen_meshes >= 8
+
+
 @pytest.mark.parametrize(
-    "groups, name",
+    "groups, name, advice",
     [
-        ({"mesh": {"nodes_y": 3}}, "tissue.mesh.nodes_y"),  # cells too long along y
-        ({"attachment": {"point": [0.40, 0.28, 0.45]}}, "tissue.attachment.point"),  # off muscle B
+        ({"mesh": {"nodes_x": 16, "nodes_y": 3, "nodes_z": 5}}, "tissue.mesh.nodes_y",
+         "nodes_y 6 at nodes_x = 16, nodes_z = 5"),
+        ({"mesh": {"nodes_x": 30, "nodes_y": 6, "nodes_z": 5}}, "tissue.mesh.nodes_y",
+         "nodes_x 16 to 17 at nodes_y = 6, nodes_z = 5"),
+        ({**CURVED, "mesh": {"nodes_x": 16, "nodes_y": 6, "nodes_z": 5}}, "tissue.mesh.nodes_x",
+         "all three 0 (chosen from the geometry, each muscle its own nodes_y: 17 × (7, 6) × 5)"),
+        ({**CURVED, "mesh": {"nodes_x": 16, "nodes_z": 5}}, "tissue.mesh.nodes_x", "nodes_x 17 at nodes_z = 5"),
     ],
 )
-def test_unusable_configurations_are_refused(groups, name) -> None:
+def test_explicit_counts_that_break_the_bound_are_refused_with_counts_that_work(groups, name, advice) -> None:
+    tissue_params = params(**groups)
     with pytest.raises(ConfigError) as info:
-        LatticeTissue(params(**groups))
-    assert info.value.name == name
+        LatticeTissue(tissue_params)
+    assert info.value.name == name and advice in info.value.allowed
+    for count, low, high, held in re.findall(r"(nodes_[xyz]) (\d+)(?: to (\d+))? at ([^;]*)", info.value.allowed):
+        for n in {low, high or low}:
+            working = {**dict(re.findall(r"(nodes_[xyz]) = (\d+)", held)), count: n}
+            mesh = MeshParams(**{key: int(value) for key, value in working.items()})
+            chosen = resolve_mesh(tissue_params.geometry, mesh)
+            assert worst_elongations(tissue_params.geometry, chosen).max() < ELONGATION_BOUND
 
 
 # ---------------------------------------------------------------- calibration of E

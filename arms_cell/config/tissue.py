@@ -62,11 +62,23 @@ class GeometryParams(ParamGroup):
 
 @dataclass(frozen=True)
 class MeshParams(ParamGroup):
-    """Lattice resolution: nodes per muscle along each axis."""
+    """Lattice resolution: nodes per muscle along each axis, 0 to choose them from the geometry.
 
-    nodes_x: int = param(16, "nodes along x", 2, 400)
-    nodes_y: int = param(6, "nodes across each muscle (y)", 2, 100)
-    nodes_z: int = param(5, "nodes over the height (z); 5 puts levels at the depths of Table II", 2, 100)
+    A count at 0 is round(L / spacing) + 1 for the muscles' extent L along that axis (along y,
+    each muscle's mean width, for each muscle), refined where a cell is too elongated for
+    positive springs (:func:`arms_cell.sim.lattice.resolve_mesh`): 16 x 6 x 5 at the defaults.
+    """
+
+    nodes_x: int = param(0, "nodes along x (0: from the geometry)", 0, 400)
+    nodes_y: int = param(0, "nodes across each muscle (y; 0: from each muscle's mean width)", 0, 100)
+    nodes_z: int = param(0, "nodes over the height (z; 0: from the geometry); 5 puts levels at the depths of "
+                         "Table II", 0, 100)
+    spacing: float = param(0.02, "target node spacing of the counts at 0, m", 1e-3, 1.0)
+
+    def check(self) -> None:
+        for name in ("nodes_x", "nodes_y", "nodes_z"):
+            if getattr(self, name) == 1:
+                raise ConfigError(name, 1, "0 (chosen from the geometry) or at least 2 nodes")
 
 
 @dataclass(frozen=True)

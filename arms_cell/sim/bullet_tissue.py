@@ -3,8 +3,10 @@
 Each muscle is a Neo-Hookean soft body in PyBullet's deformable world, loaded from the
 tetrahedral mesh of the same grid as the lattice (:mod:`arms_cell.sim.tet_mesh`), so node i
 is node i in both backends and everything above the tissue (camera, cutting, ground truth)
-is unchanged. PyBullet integrates the elasticity; what it cannot do directly goes by these
-routes (each behaviour measured with pybullet 3.2.7):
+is unchanged. Counts given as 0 are chosen as for the lattice; explicit ones are taken as
+given (the lattice's elongation bound does not concern tetrahedra). PyBullet integrates the
+elasticity; what it cannot do directly goes by these routes (each behaviour measured with
+pybullet 3.2.7):
 
 - Per-node forces: ``applyExternalForce`` on a soft-body node is ignored, so every free node
   is anchored to a small rigid *carrier* (a box of half size ``contact_radius``) and the
@@ -47,7 +49,7 @@ from pybullet_utils.bullet_client import BulletClient
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim._kernels import spring_forces_numpy
-from arms_cell.sim.lattice import SHEAR_PER_YOUNG
+from arms_cell.sim.lattice import SHEAR_PER_YOUNG, resolve_mesh
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
 from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
 
@@ -146,7 +148,7 @@ class BulletTissue(TissueModel):
     def __init__(self, params: TissueParams | None = None, dt: float = 1e-3,
                  client: BulletClient | None = None, table: int | None = None) -> None:
         p = params if params is not None else TissueParams.default()
-        super().__init__(p)
+        super().__init__(p, resolve_mesh(p.geometry, p.mesh, check_springs=False))
         self._dt = float(dt)
         self._owns_world = client is None
         if client is None:
@@ -210,10 +212,8 @@ class BulletTissue(TissueModel):
 
     def integration_note(self, dt: float) -> str:
         """The mesh and PyBullet's implicit step, one per period."""
-        mesh = self.params.mesh
-        return (f"pybullet {mesh.nodes_x} × {mesh.nodes_y} × {mesh.nodes_z}: Neo-Hookean FEM soft bodies, one "
-                f"implicit PyBullet step of {self._dt * 1e3:.3g} ms per period; links, grip and drag applied once "
-                "per period")
+        return (f"pybullet {self.mesh}: Neo-Hookean FEM soft bodies, one implicit PyBullet step of "
+                f"{self._dt * 1e3:.3g} ms per period; links, grip and drag applied once per period")
 
     def world_stepped(self) -> None:
         """Read the nodes back after a world step: x from PyBullet, v by finite difference."""

@@ -1,4 +1,4 @@
-"""The muscles' mass-spring lattices: node grids and the calibration of E.
+"""The muscles' mass-spring lattices: node grids, the mesh resolution, and the calibration of E.
 
 Geometry (world frame, m). Both muscles lie on the table (top at z_t = ``table_height``),
 ``height`` H high, over x ∈ [x_min, x_max]. They meet along the curved cutting surface
@@ -7,9 +7,9 @@ Geometry (world frame, m). Both muscles lie on the table (top at z_t = ``table_h
 
 so the guide line seen from above (z = z_top) is a parabola, and the surface leans with depth.
 Muscle A spans y ∈ [outer_y_a, y_s − gap/2], muscle B y ∈ [y_s + gap/2, outer_y_b]. Each is a
-structured nx × ny × nz grid of nodes (the ``mesh`` counts), the same x and z levels in both
-(the aponeurosis joins the two cutting faces node to node), ny nodes evenly spaced between the
-faces of each (x, z) column.
+structured n_x × n_y × n_z grid of nodes: the same x and z levels in both (the aponeurosis
+joins the two cutting faces node to node), n_y nodes evenly spaced between the faces of each
+(x, z) column.
 
 Calibration, E -> springs. Nodes are joined by springs along the cell edges and the two
 diagonals of every cell face. For a cell of edges a_x, a_y, a_z (volume V = a_x a_y a_z), and
@@ -25,9 +25,22 @@ the Cauchy relation λ = μ, so ν = 1/4 is fixed (it is not a parameter); for a
 every spring is k = 2Ea/5. The edge stiffness must stay positive, which bounds the cell's
 elongation:
 
-    q_α = a_α² (1/a_β² + 1/a_γ²) < 3   for every axis α of every cell
+    q_α = a_α² (1/a_β² + 1/a_γ²) < 3   for every axis α of every cell.
 
-(a mesh breaking it is refused). Masses are lumped: each node gets ρ V / 8 from each of its cells.
+Masses are lumped: each node gets ρ V / 8 from each of its cells.
+
+Mesh resolution (:func:`resolve_mesh`). A node count given as 0 is chosen from the geometry
+and the target ``spacing`` s: n = max(2, round(L / s) + 1), with L = x_max − x_min along x,
+L = H along z and, along y, L = the muscle's mean width over x and z (each muscle gets its
+own n_y; the mean of y_s over the x range is surface_y + c [(x_max − x_s)³ − (x_min − x_s)³]
+/ (3 (x_max − x_min)) + lean H/2). At the default geometry and s = 20 mm this is 16 × 6 × 5
+for both muscles. While a cell still breaks the bound, the count along its most elongated
+axis α (max q_α ≥ 3) is raised by one (n_y of that muscle only), up to twice the first
+choice's intervals. Each muscle has its own n_y because a curved surface makes the thick end
+of one muscle and the thin end of the other too different for one n_y: at curvature 1.2 no
+n_x × n_y × n_z shared by both keeps the bound (none up to 60 × 16 × 16; 16 × 6 × 5 comes
+closest, q_x = 3.007), and the rule gives 17 × (7, 6) × 5. Counts given explicitly are used
+as given; the lattice refuses those that break the bound, naming the counts that would work.
 """
 
 from __future__ import annotations
@@ -44,7 +57,11 @@ from arms_cell.errors import ConfigError
 
 SHEAR_PER_YOUNG = 0.4  # μ / E of the lattice (λ = μ, ν = 1/4)
 ELONGATION_BOUND = 3.0  # q_α must stay below it (positive edge springs)
+MUSCLES = ("A", "B")
+AXES = "xyz"
 _OTHER_AXES = {0: (1, 2), 1: (0, 2), 2: (0, 1)}
+_COUNT_AXES = (0, 1, 1, 2)  # the axis of each count searched: n_x, n_y of A, n_y of B, n_z
+_MAX_COUNTS = {spec.name: int(spec.high) for spec in MeshParams.specs("") if spec.name.startswith("nodes_")}
 
 
 # --------------------------------------------------------------------------- grid helpers
@@ -113,8 +130,8 @@ def lumped_masses(grid: np.ndarray, density: float) -> np.ndarray:
 def build_lattice(grid: np.ndarray, young_modulus: float) -> Lattice:
     """Edge and face-diagonal springs of a structured (nx, ny, nz, 3) grid, calibrated to E (Pa, ν = 1/4).
 
-    See the module docstring for the per-cell stiffnesses. Raises ConfigError naming
-    ``tissue.mesh.nodes_<axis>`` when a cell is too long along that axis for positive edges.
+    See the module docstring for the per-cell stiffnesses. Raises ValueError when a cell
+    breaks the elongation bound q_α < 3 (:func:`resolve_mesh` chooses meshes that keep it).
     """
     index = np.arange(grid.shape[0] * grid.shape[1] * grid.shape[2]).reshape(grid.shape[:3])
     cell = cell_edges(grid)
@@ -123,11 +140,8 @@ def build_lattice(grid: np.ndarray, young_modulus: float) -> Lattice:
     node_a, node_b, stiffness = [], [], []
     for a, factor in enumerate(edge_factors(cell)):
         if factor.min() <= 0.0:
-            worst = np.unravel_index(np.argmin(factor), factor.shape)
-            dims = ", ".join(f"{cell[i][worst] * 1e3:.1f}" for i in range(3))
-            raise ConfigError(f"tissue.mesh.nodes_{'xyz'[a]}", int(grid.shape[a]),
-                              f"cells no longer along {'xyz'[a]} than a_{'xyz'[a]}^2 (1/a_j^2 + 1/a_k^2) < 3 "
-                              f"(worst cell {dims} mm)")
+            raise ValueError(f"cells too long along {AXES[a]} for positive edge springs: max q_{AXES[a]} = "
+                             f"{ELONGATION_BOUND - factor.min():.3g} >= 3")
         node_a.append(index[_part(axis_lo=(a,))].ravel())
         node_b.append(index[_part(axis_hi=(a,))].ravel())
         stiffness.append(_spread(mu * volume * factor / (4.0 * cell[a] ** 2), _OTHER_AXES[a]).ravel())
@@ -173,7 +187,25 @@ def static_displacement(x: np.ndarray, node_a: np.ndarray, node_b: np.ndarray, s
 # --------------------------------------------------------------------------- the muscles' grids
 
 
-def muscle_grids(geometry: GeometryParams, mesh: MeshParams) -> tuple[np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class LatticeMesh:
+    """The node counts in use: muscle A has nodes_x × nodes_y[0] × nodes_z nodes, B nodes_y[1]."""
+
+    nodes_x: int
+    nodes_y: tuple[int, int]  # muscle A, muscle B
+    nodes_z: int
+
+    def shape(self, muscle: int) -> tuple[int, int, int]:
+        """(nx, ny, nz) of muscle 0 (A) or 1 (B)."""
+        return self.nodes_x, self.nodes_y[muscle], self.nodes_z
+
+    def __str__(self) -> str:
+        """"16 × 6 × 5", or "17 × (7, 6) × 5" when the muscles have their own n_y."""
+        ny_a, ny_b = self.nodes_y
+        return f"{self.nodes_x} × {ny_a if ny_a == ny_b else (ny_a, ny_b)} × {self.nodes_z}"
+
+
+def muscle_grids(geometry: GeometryParams, mesh: LatticeMesh) -> tuple[np.ndarray, np.ndarray]:
     """Nominal node positions of muscles A and B, each (nodes_x, nodes_y, nodes_z, 3), m.
 
     Along y, index 0 of A is its outer face and index −1 its cutting face; index 0 of B is
@@ -183,9 +215,112 @@ def muscle_grids(geometry: GeometryParams, mesh: MeshParams) -> tuple[np.ndarray
     z = np.linspace(geometry.table_height, geometry.top, mesh.nodes_z)
     xx, zz = np.meshgrid(x, z, indexing="ij")
     face = geometry.surface_y_at(xx, zz)[:, None, :]
-    s = np.linspace(0.0, 1.0, mesh.nodes_y)[None, :, None]
-    y_a = geometry.outer_y_a + s * (face - 0.5 * geometry.gap - geometry.outer_y_a)
-    y_b = face + 0.5 * geometry.gap + s * (geometry.outer_y_b - face - 0.5 * geometry.gap)
-    shape = (mesh.nodes_x, mesh.nodes_y, mesh.nodes_z)
-    return tuple(np.stack([np.broadcast_to(xx[:, None, :], shape), y, np.broadcast_to(zz[:, None, :], shape)],
+    s_a, s_b = (np.linspace(0.0, 1.0, n)[None, :, None] for n in mesh.nodes_y)
+    y_a = geometry.outer_y_a + s_a * (face - 0.5 * geometry.gap - geometry.outer_y_a)
+    y_b = face + 0.5 * geometry.gap + s_b * (geometry.outer_y_b - face - 0.5 * geometry.gap)
+    return tuple(np.stack([np.broadcast_to(xx[:, None, :], y.shape), y, np.broadcast_to(zz[:, None, :], y.shape)],
                           axis=-1) for y in (y_a, y_b))
+
+
+def mean_widths(geometry: GeometryParams) -> tuple[float, float]:
+    """Mean y extent of muscles A and B over x and z (m), from the mean of y_s (module docstring)."""
+    g = geometry
+    length = g.x_max - g.x_min
+    mean_square = ((g.x_max - g.surface_x) ** 3 - (g.x_min - g.surface_x) ** 3) / (3.0 * length)
+    mean_face = g.surface_y + g.surface_curvature * mean_square + 0.5 * g.surface_lean * g.height
+    return mean_face - 0.5 * g.gap - g.outer_y_a, g.outer_y_b - mean_face - 0.5 * g.gap
+
+
+def worst_elongations(geometry: GeometryParams, mesh: LatticeMesh) -> np.ndarray:
+    """(2, 3) max over the cells of q_α, per muscle (A, B) and axis (x, y, z)."""
+    return np.array([[ELONGATION_BOUND - factor.min() for factor in edge_factors(cell_edges(grid))]
+                     for grid in muscle_grids(geometry, mesh)])
+
+
+def resolve_mesh(geometry: GeometryParams, mesh: MeshParams, check_springs: bool = True) -> LatticeMesh:
+    """The node counts to use: those given, and those given as 0 chosen by the module docstring's rule.
+
+    With ``check_springs`` (the lattice backend) a mesh whose cells break the elongation bound
+    is refused: ConfigError naming ``tissue.mesh.nodes_<axis>``, saying for counts given
+    explicitly which counts would work. PyBullet's tetrahedra need no bound: without
+    ``check_springs`` explicit counts are taken as given.
+    """
+    candidate, q = _search(geometry, mesh)
+    muscle, axis = np.unravel_index(np.argmax(q), q.shape)
+    if q[muscle, axis] < ELONGATION_BOUND or not check_springs:
+        return candidate
+    name = f"nodes_{AXES[axis]}"
+    value = getattr(mesh, name)
+    b, c = (AXES[other] for other in _OTHER_AXES[axis])
+    found = (f"cells no longer along {AXES[axis]} than a_{AXES[axis]}^2 (1/a_{b}^2 + 1/a_{c}^2) < 3 "
+             f"(it reaches {q[muscle, axis]:.3g} in muscle {MUSCLES[muscle]} at {candidate})")
+    if value == 0:
+        raise ConfigError(f"tissue.mesh.{name}", value,
+                          f"{found}: no mesh up to twice as fine as spacing {mesh.spacing:g} m keeps the bound "
+                          "for this geometry; give the counts or another spacing")
+    raise ConfigError(f"tissue.mesh.{name}", value, f"{found}; for this geometry: {_working_counts(geometry, mesh)}")
+
+
+def _search(geometry: GeometryParams, mesh: MeshParams) -> tuple[LatticeMesh, np.ndarray]:
+    """The counts of the rule (module docstring), and the (2, 3) worst q_α where the search stopped."""
+    first = _counts_from_spacing(geometry, mesh.spacing)
+    auto = [mesh.nodes_x == 0, mesh.nodes_y == 0, mesh.nodes_y == 0, mesh.nodes_z == 0]
+    given = [mesh.nodes_x, mesh.nodes_y, mesh.nodes_y, mesh.nodes_z]
+    counts = [n if chosen else value for n, chosen, value in zip(first, auto, given)]
+    limits = [min(2 * n - 1, _MAX_COUNTS[f"nodes_{AXES[axis]}"]) for n, axis in zip(first, _COUNT_AXES)]
+    while True:
+        candidate = LatticeMesh(counts[0], (counts[1], counts[2]), counts[3])
+        q = worst_elongations(geometry, candidate)
+        muscle, axis = np.unravel_index(np.argmax(q), q.shape)
+        slot = (0, 1 + muscle, 3)[axis]  # the count along that axis (n_y of that muscle)
+        if q[muscle, axis] < ELONGATION_BOUND or not auto[slot] or counts[slot] >= limits[slot]:
+            return candidate, q
+        counts[slot] += 1
+
+
+def _counts_from_spacing(geometry: GeometryParams, spacing: float) -> list[int]:
+    """[n_x, n_y of A, n_y of B, n_z] = max(2, round(L / spacing) + 1) (module docstring)."""
+    lengths = [geometry.x_max - geometry.x_min, *mean_widths(geometry), geometry.height]
+    counts = [max(2, round(length / spacing) + 1) for length in lengths]
+    for n, length, axis in zip(counts, lengths, _COUNT_AXES):
+        most = _MAX_COUNTS[f"nodes_{AXES[axis]}"]
+        if n > most:
+            raise ConfigError("tissue.mesh.spacing", spacing, f"> {length / (most - 0.5):.3g} m for this "
+                              f"geometry (at most {most} nodes along {AXES[axis]})")
+    return counts
+
+
+def _working_counts(geometry: GeometryParams, mesh: MeshParams) -> str:
+    """The single changes of an explicit count (up to 3 times it) that keep the bound, and the all-0 choice."""
+    counts = {"nodes_x": mesh.nodes_x, "nodes_y": mesh.nodes_y, "nodes_z": mesh.nodes_z}
+    options = []
+    for name, value in counts.items():
+        if value == 0:
+            continue
+        working = [n for n in range(2, min(_MAX_COUNTS[name], 3 * value) + 1)
+                   if _keeps_bound(geometry, MeshParams(**{**counts, name: n}, spacing=mesh.spacing))]
+        if working:
+            held = ", ".join(f"{other} = {n}" for other, n in counts.items() if other != name and n)
+            options.append(f"{name} {_ranges(working)}" + (f" at {held}" if held else ""))
+    text = "; or ".join(options)
+    chosen, q = _search(geometry, MeshParams(0, 0, 0, mesh.spacing))
+    if q.max() < ELONGATION_BOUND:
+        own = ", each muscle its own nodes_y" if chosen.nodes_y[0] != chosen.nodes_y[1] else ""
+        automatic = f"all three 0 (chosen from the geometry{own}: {chosen})"
+        return f"{text}; or {automatic}" if options else f"no one count changed alone works, but {automatic} do"
+    return text or "no mesh near these counts"
+
+
+def _keeps_bound(geometry: GeometryParams, mesh: MeshParams) -> bool:
+    return bool(_search(geometry, mesh)[1].max() < ELONGATION_BOUND)
+
+
+def _ranges(values: list[int]) -> str:
+    """[4, 5, 6, 9] -> "4 to 6 or 9"."""
+    runs: list[list[int]] = []
+    for v in values:
+        if runs and v == runs[-1][-1] + 1:
+            runs[-1].append(v)
+        else:
+            runs.append([v])
+    return " or ".join(f"{run[0]} to {run[-1]}" if len(run) > 1 else f"{run[0]}" for run in runs)

@@ -1,7 +1,7 @@
 """The default tissue backend: both muscles as calibrated mass-spring lattices, stepped explicitly.
 
 The springs are those of :mod:`arms_cell.sim.lattice` (Young's modulus E, ν = 1/4), on the
-grids of ``tissue.mesh``; the aponeurosis links, grip and knife are
+grids of the mesh it resolves; the aponeurosis links, grip and knife are
 :class:`~arms_cell.sim.tissue_model.TissueModel`'s. :mod:`arms_cell.sim._kernels` steps them.
 
 Gravity preload (``material.gravity_preload``): the nominal geometry is made an exact
@@ -38,7 +38,7 @@ import numpy as np
 
 from arms_cell.config.tissue import TissueParams
 from arms_cell.sim import _kernels
-from arms_cell.sim.lattice import build_lattice, static_displacement
+from arms_cell.sim.lattice import build_lattice, resolve_mesh, static_displacement
 from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
 
 STABILITY_MARGIN = 0.9  # substeps are at most this fraction of the stable step h_s
@@ -53,7 +53,7 @@ class LatticeTissue(TissueModel):
 
     def __init__(self, params: TissueParams | None = None) -> None:
         p = params if params is not None else TissueParams.default()
-        super().__init__(p)
+        super().__init__(p, resolve_mesh(p.geometry, p.mesh))
         lattices = [build_lattice(grid, p.material.young_modulus) for grid in self._grids]
         n_a = self._index["A"].size
         self._inv_mass = np.where(self._fixed, 0.0, 1.0 / self._mass)
@@ -131,10 +131,9 @@ class LatticeTissue(TissueModel):
         """E.g. "lattice 16 × 6 × 5: 2 substeps of 0.5 ms per 1 ms period (max_substep 0.5 ms, stable
         below 0.58 ms)"."""
         n = self.substeps(dt)
-        mesh = self.params.mesh
-        return (f"lattice {mesh.nodes_x} × {mesh.nodes_y} × {mesh.nodes_z}: {n} substep{'s' if n > 1 else ''} of "
-                f"{dt / n * 1e3:.3g} ms per {dt * 1e3:.3g} ms period (max_substep "
-                f"{self.params.integration.max_substep * 1e3:.3g} ms, stable below {self._stable_substep * 1e3:.2g} ms)")
+        return (f"lattice {self.mesh}: {n} substep{'s' if n > 1 else ''} of {dt / n * 1e3:.3g} ms per "
+                f"{dt * 1e3:.3g} ms period (max_substep {self.params.integration.max_substep * 1e3:.3g} ms, "
+                f"stable below {self._stable_substep * 1e3:.2g} ms)")
 
     def attach(self, point: Any) -> np.ndarray:
         """As :meth:`TissueModel.attach`; the grip's stiffness enters the stable step."""

@@ -24,7 +24,7 @@ import numpy as np
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.sim.cutting import BreakEvent, CutEvent, MuscleDamageDetector, links_cut_along
-from arms_cell.sim.lattice import lumped_masses, muscle_grids
+from arms_cell.sim.lattice import LatticeMesh, lumped_masses, muscle_grids
 
 
 class TissueDivergedError(ArmsCellError, FloatingPointError):
@@ -35,17 +35,19 @@ class TissueModel(ABC):
     """What every tissue backend shares: the two muscles' nodes, the aponeurosis links, the
     grip of the pulling tool, the knife, the event logs and the read-outs.
 
-    Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid); link j
-    joins ``link_nodes[j, 0]`` on A's cutting face to ``link_nodes[j, 1]`` on B's. A backend
-    supplies :meth:`step`, :meth:`substeps` and :meth:`integration_note`; it keeps ``_x``/``_v``
-    current and writes each link's axial force into ``_link_tension``, and the links it must
-    stop applying are those with ``_intact`` false.
+    Nodes 0 … N_A−1 are muscle A's, the rest muscle B's (each in C order of its grid of
+    ``mesh``, the node counts in use); link j joins ``link_nodes[j, 0]`` on A's cutting face to
+    ``link_nodes[j, 1]`` on B's. A backend resolves the mesh and supplies :meth:`step`,
+    :meth:`substeps` and :meth:`integration_note`; it keeps ``_x``/``_v`` current and writes
+    each link's axial force into ``_link_tension``, and the links it must stop applying are
+    those with ``_intact`` false.
     """
 
-    def __init__(self, params: TissueParams) -> None:
+    def __init__(self, params: TissueParams, mesh: LatticeMesh) -> None:
         self.params = params
+        self.mesh = mesh
         p = params
-        self._grids = muscle_grids(p.geometry, p.mesh)
+        self._grids = muscle_grids(p.geometry, mesh)
         self._nominal = np.concatenate([grid.reshape(-1, 3) for grid in self._grids])
         self._mass = np.concatenate([lumped_masses(grid, p.material.density) for grid in self._grids])
         shape_a, shape_b = (grid.shape[:3] for grid in self._grids)
