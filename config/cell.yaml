@@ -181,12 +181,14 @@
         # rest gap between the two faces (link length), m (number in [0.0001, 0.05])
         gap: 0.004
       mesh:
-        # nodes along x (integer in [2, 400])
-        nodes_x: 16
-        # nodes across each muscle (y) (integer in [2, 100])
-        nodes_y: 6
-        # nodes over the height (z); 5 puts levels at the depths of Table II (integer in [2, 100])
-        nodes_z: 5
+        # nodes along x (0: from the geometry) (integer in [0, 400])
+        nodes_x: 0
+        # nodes across each muscle (y; 0: from each muscle's mean width) (integer in [0, 100])
+        nodes_y: 0
+        # nodes over the height (z; 0: from the geometry); 5 puts levels at the depths of Table II (integer in [0, 100])
+        nodes_z: 0
+        # target node spacing of the counts at 0, m (number in [0.001, 1])
+        spacing: 0.02
       material:
         # density rho, kg/m^3 (number in [1, 100000])
         density: 1050.0

@@ -27,8 +27,9 @@ def one_line_file(directory: Path, name: str, value: object) -> Path:
     return path
 
 
-def another_value(spec: ParamSpec) -> object:
-    """A valid value of ``spec`` other than its default."""
+def other_values(spec: ParamSpec) -> list[object]:
+    """Values of ``spec`` other than its default that its range allows (the first that the
+    group's rules also allow is used)."""
     def scalar(default: object) -> object:
         if isinstance(default, bool):
             return not default
@@ -41,9 +42,11 @@ def another_value(spec: ParamSpec) -> object:
         return up if spec.high is None or up <= spec.high else default - step
     if isinstance(spec.default, list):
         if spec.choices is not None:
-            return spec.default[:-1]
-        return [scalar(spec.default[0]), *spec.default[1:]] if spec.default else [scalar(0.0)]
-    return scalar(spec.default)
+            return [spec.default[:-1]]
+        return [[scalar(spec.default[0]), *spec.default[1:]] if spec.default else [scalar(0.0)]]
+    if isinstance(spec.default, int) and not isinstance(spec.default, bool):
+        return [scalar(spec.default), spec.default + 2, spec.default + 16]
+    return [scalar(spec.default)]
 
 
 def test_the_committed_cell_yaml_and_readme_table_are_what_the_specs_give() -> None:
@@ -65,8 +68,14 @@ def test_yaml_values_keep_their_type(tmp_path, value) -> None:
 
 @pytest.mark.parametrize("spec", CELL_SPECS, ids=lambda s: s.name)
 def test_a_one_line_file_changes_only_what_it_names(tmp_path, spec: ParamSpec) -> None:
-    value = another_value(spec)
-    params = load_cell_params([one_line_file(tmp_path, spec.name, value)]).values()
+    for value in other_values(spec):
+        try:
+            params = load_cell_params([one_line_file(tmp_path, spec.name, value)]).values()
+            break
+        except ConfigError as error:
+            assert spec.name in str(error)  # a rule between parameters refused this one: try the next
+    else:
+        pytest.fail(f"no other value of {spec.name} is allowed")
     assert params[spec.name] == spec.validate(value)
     assert {k: v for k, v in params.items() if k != spec.name} == {k: v for k, v in DEFAULTS.items() if k != spec.name}
 

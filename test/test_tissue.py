@@ -1,32 +1,42 @@
-"""The tissue: parameters, calibration of E, rest, gravity, pulling, links, determinism."""
+"""The tissue: parameters, mesh choice, calibration of E, substeps, rest, gravity, pulling, links,
+determinism."""
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
 
+from arms_cell.config.cell import cell_params
+from arms_cell.config.files import flatten, read_parameter_file
+from arms_cell.config.tissue import MeshParams, TissueParams
 from arms_cell.errors import ConfigError
-from arms_cell.params import read_parameter_file
 from arms_cell.resources import share_path
 from arms_cell.sim import _kernels
-from arms_cell.sim.tissue import (
-    Tissue,
-    TissueParams,
+from arms_cell.sim.lattice import (
+    ELONGATION_BOUND,
+    LatticeMesh,
     build_lattice,
+    resolve_mesh,
     static_displacement,
     stiffness_matrix,
+    worst_elongations,
 )
+from arms_cell.sim.lattice_tissue import STABILITY_MARGIN, LatticeTissue
 
 DT = 1e-3  # s, the cell's control period
 PULL = np.array([0.0, 100.0, 0.0])  # N, the paper's pulling force
 CONFIG = str(share_path("config", "cell.yaml"))
+CURVED = {"geometry": {"surface_curvature": 1.2}}  # too curved for 16 x 6 x 5 cells
 
 
 def params(**groups) -> TissueParams:
-    return TissueParams.from_mapping(groups)
+    """The tissue's parameters from groups nested as under ``tissue:`` (the rest at defaults)."""
+    return TissueParams.from_values(flatten(groups, "tissue."), "tissue")
 
 
-def pull(tissue: Tissue, duration: float, gain: float = 1e-2) -> np.ndarray:
+def pull(tissue: LatticeTissue, duration: float, gain: float = 1e-2) -> np.ndarray:
     """Hold the coupling force at PULL with an admittance tool, v = gain (F_set − F); last force."""
     position = np.array(tissue.params.attachment.point)
     velocity = np.zeros(3)
@@ -38,7 +48,7 @@ def pull(tissue: Tissue, duration: float, gain: float = 1e-2) -> np.ndarray:
     return force
 
 
-def cut_all_passages(tissue: Tissue) -> None:
+def cut_all_passages(tissue: LatticeTissue) -> None:
     """Five passages along the guide line at its depth, z = 0.35 … 0.27 (Table II), just below."""
     geometry = tissue.params.geometry
     for passage, z in enumerate(np.linspace(geometry.top, geometry.table_height, 5)):
@@ -47,14 +57,14 @@ def cut_all_passages(tissue: Tissue) -> None:
             tissue.cut([x, geometry.surface_y_at(x, z), z - 5e-4], passage)
 
 
-def mean_y_displacement(tissue: Tissue, muscle: str) -> float:
+def mean_y_displacement(tissue: LatticeTissue, muscle: str) -> float:
     nodes = tissue.muscle_nodes(muscle).ravel()
     return float((tissue.positions[nodes, 1] - tissue.nominal_positions[nodes, 1]).mean())
 
 
 @pytest.fixture(scope="module")
-def pulled_intact() -> Tissue:
-    tissue = Tissue()
+def pulled_intact() -> LatticeTissue:
+    tissue = LatticeTissue()
     pull(tissue, 0.5)
     return tissue
 
@@ -64,7 +74,7 @@ def pulled_intact() -> Tissue:
 
 def test_config_file_holds_the_defaults() -> None:
     flat = read_parameter_file(CONFIG, "sim")
-    assert TissueParams.from_parameters(flat, CONFIG) == TissueParams.default()
+    assert TissueParams.from_values(flat, "tissue", CONFIG) == TissueParams.default()
 
 
 @pytest.mark.parametrize(
@@ -76,6 +86,8 @@ def test_config_file_holds_the_defaults() -> None:
         ({"material": 3.0}, "tissue.material"),
         ({"bogus": 1}, "tissue.bogus"),
         ({"mesh": {"nodes_x": 2.5}}, "tissue.mesh.nodes_x"),
+        ({"mesh": {"nodes_y": 1}}, "tissue.mesh.nodes_y"),
+        ({"mesh": {"spacing": 0.0}}, "tissue.mesh.spacing"),
         ({"integration": {"kernel": "cuda"}}, "tissue.integration.kernel"),
         ({"attachment": {"point": [0.4, 0.28]}}, "tissue.attachment.point"),
         ({"geometry": {"x_max": 0.2}}, "tissue.geometry.x_max"),
@@ -84,24 +96,93 @@ def test_config_file_holds_the_defaults() -> None:
     ],
 )
 def test_bad_parameters_name_the_parameter(groups, name) -> None:
+    flat = flatten(groups, "tissue.")
     with pytest.raises(ConfigError) as info:
-        TissueParams.from_mapping(groups, "my.yaml")
+        cell_params(flat, {key: "my.yaml" for key in flat})
     assert info.value.name == name and info.value.source == "my.yaml"
     assert name in str(info.value)
 
 
+def test_a_grip_off_muscle_b_is_refused() -> None:
+    with pytest.raises(ConfigError) as info:
+        LatticeTissue(params(attachment={"point": [0.40, 0.28, 0.45]}))
+    assert info.value.name == "tissue.attachment.point"
+
+
+# ---------------------------------------------------------------- mesh
+
+
+def test_default_mesh_is_chosen_from_the_geometry_as_16_6_5() -> None:
+    """Counts at 0 (the defaults) give the mesh the explicit defaults gave, to the bit."""
+    default = TissueParams.default()
+    assert (default.mesh.nodes_x, default.mesh.nodes_y, default.mesh.nodes_z) == (0, 0, 0)
+    assert resolve_mesh(default.geometry, default.mesh) == LatticeMesh(16, (6, 6), 5)
+    automatic, explicit = LatticeTissue(), LatticeTissue(params(mesh={"nodes_x": 16, "nodes_y": 6, "nodes_z": 5}))
+    assert automatic.mesh == explicit.mesh and str(automatic.mesh) == "16 × 6 × 5"
+    assert np.array_equal(automatic.nominal_positions, explicit.nominal_positions)
+    assert np.array_equal(automatic.masses, explicit.masses)
+    assert np.array_equal(automatic._rest_length, explicit._rest_length)
+
+
+def test_curved_surface_gets_a_mesh_with_positive_springs_and_steps_stably() -> None:
+    """Curvature 1.2 breaks the bound at 16 × 6 × 5 (and at every n_x × n_y × n_z shared by both
+    muscles up to 60 × 16 × 16); the chosen mesh refines x and gives muscle A one more node across."""
+    tissue = LatticeTissue(params(**CURVED))
+    assert tissue.mesh == LatticeMesh(17, (7, 6), 5)
+    for muscle, nodes in enumerate((tissue.muscle_nodes("A"), tissue.muscle_nodes("B"))):
+        assert nodes.shape == tissue.mesh.shape(muscle)
+        assert build_lattice(tissue.nominal_positions[nodes], 5e4).stiffness.min() > 0.0
+    assert tissue.n_links == 17 * 5
+    force = pull(tissue, 0.2)
+    assert np.isfinite(tissue.positions).all() and np.abs(tissue.velocities).max() < 0.1
+    assert 90.0 < force[1] < 110.0
+
+
+def test_chosen_meshes_keep_every_cell_within_the_bound() -> None:
+    """Random surfaces and spacings: the chosen counts keep q_α < 3 in every cell of both muscles,
+    or the geometry is refused by name; counts already within the bound are kept as given."""
+    rng = np.random.default_rng(0)
+    chosen_meshes = 0
+    for _ in range(16):
+        geometry = params(geometry={"surface_curvature": rng.uniform(-1.5, 1.5),
+                                    "surface_lean": rng.uniform(-0.3, 0.3)}).geometry
+        mesh = MeshParams(spacing=rng.uniform(0.015, 0.03))
+        try:
+            chosen = resolve_mesh(geometry, mesh)
+        except ConfigError as error:
+            assert error.name.startswith("tissue.mesh.nodes_") and "spacing" in error.allowed
+            continue
+        assert worst_elongations(geometry, chosen).max() < ELONGATION_BOUND
+        if chosen.nodes_y[0] == chosen.nodes_y[1]:
+            given = MeshParams(chosen.nodes_x, chosen.nodes_y[0], chosen.nodes_z)
+            assert resolve_mesh(geometry, given) == chosen
+        chosen_meshes += 1
+    assert chosen_meshes >= 8
+
+
 @pytest.mark.parametrize(
-    "groups, name",
+    "groups, name, advice",
     [
-        ({"integration": {"max_substep": 2e-3}}, "tissue.integration.max_substep"),  # unstable
-        ({"mesh": {"nodes_y": 3}}, "tissue.mesh.nodes_y"),  # cells too long along y
-        ({"attachment": {"point": [0.40, 0.28, 0.45]}}, "tissue.attachment.point"),  # off muscle B
+        ({"mesh": {"nodes_x": 16, "nodes_y": 3, "nodes_z": 5}}, "tissue.mesh.nodes_y",
+         "nodes_y 6 at nodes_x = 16, nodes_z = 5"),
+        ({"mesh": {"nodes_x": 30, "nodes_y": 6, "nodes_z": 5}}, "tissue.mesh.nodes_y",
+         "nodes_x 16 to 17 at nodes_y = 6, nodes_z = 5"),
+        ({**CURVED, "mesh": {"nodes_x": 16, "nodes_y": 6, "nodes_z": 5}}, "tissue.mesh.nodes_x",
+         "all three 0 (chosen from the geometry, each muscle its own nodes_y: 17 × (7, 6) × 5)"),
+        ({**CURVED, "mesh": {"nodes_x": 16, "nodes_z": 5}}, "tissue.mesh.nodes_x", "nodes_x 17 at nodes_z = 5"),
     ],
 )
-def test_unusable_configurations_are_refused(groups, name) -> None:
+def test_explicit_counts_that_break_the_bound_are_refused_with_counts_that_work(groups, name, advice) -> None:
+    tissue_params = params(**groups)
     with pytest.raises(ConfigError) as info:
-        Tissue(params(**groups))
-    assert info.value.name == name
+        LatticeTissue(tissue_params)
+    assert info.value.name == name and advice in info.value.allowed
+    for count, low, high, held in re.findall(r"(nodes_[xyz]) (\d+)(?: to (\d+))? at ([^;]*)", info.value.allowed):
+        for n in {low, high or low}:
+            working = {**dict(re.findall(r"(nodes_[xyz]) = (\d+)", held)), count: n}
+            mesh = MeshParams(**{key: int(value) for key, value in working.items()})
+            chosen = resolve_mesh(tissue_params.geometry, mesh)
+            assert worst_elongations(tissue_params.geometry, chosen).max() < ELONGATION_BOUND
 
 
 # ---------------------------------------------------------------- calibration of E
@@ -119,7 +200,7 @@ def test_lattice_block_in_uniaxial_tension_obeys_hooke() -> None:
     counts = (6, 8, 5)
     axes = [np.arange(n) * h for n, h in zip(counts, spacing)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    lattice = build_lattice(grid, young, 1000.0)
+    lattice = build_lattice(grid, young)
     x = grid.reshape(-1, 3)
     index = np.arange(x.shape[0]).reshape(counts)
     size = spacing * (np.array(counts) - 1)
@@ -146,10 +227,10 @@ def test_lattice_block_in_uniaxial_tension_obeys_hooke() -> None:
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_kernel_spring_forces_are_minus_k_u(backend) -> None:
     """The integrator's spring forces linearise to −K u (so the static test speaks for the dynamics)."""
-    tissue = Tissue()
+    tissue = LatticeTissue()
     lattice_a = tissue.muscle_nodes("A").size
     grid = tissue.nominal_positions[:lattice_a].reshape(*tissue.muscle_nodes("A").shape, 3)
-    lattice = build_lattice(grid, 5e4, 1050.0)
+    lattice = build_lattice(grid, 5e4)
     x0 = grid.reshape(-1, 3)
     rest = np.linalg.norm(x0[lattice.node_b] - x0[lattice.node_a], axis=1)
     u = 1e-7 * np.random.default_rng(0).standard_normal(x0.shape)
@@ -169,7 +250,7 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
     the table, which restrains the slight bowing that Poisson's ratio gives the top, and the
     aponeurosis couples B to A (measured: −2 %).
     """
-    tissue = Tissue(params(material={"gravity_preload": False}, table_friction=0.0))
+    tissue = LatticeTissue(params(material={"gravity_preload": False}, table_friction=0.0))
     for _ in range(600):
         tissue.step(DT)
     top = tissue.muscle_nodes("B")[:, :, -1].ravel()
@@ -180,12 +261,48 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
     assert np.abs(tissue.velocities).max() < 1e-3  # settled
 
 
+# ---------------------------------------------------------------- substeps
+
+
+def test_default_tissue_takes_two_substeps_per_period() -> None:
+    tissue = LatticeTissue()
+    assert tissue.substeps(DT) == 2
+    assert tissue.integration_note(DT) == ("lattice 16 × 6 × 5: 2 substeps of 0.5 ms per 1 ms period "
+                                           "(max_substep 0.5 ms, stable below 0.58 ms)")
+
+
+@pytest.mark.parametrize(
+    "groups",
+    [
+        {"material": {"young_modulus": 1e5}},
+        {"aponeurosis": {"stride_x": 2}},  # half the links, each twice as stiff
+        {"material": {"young_modulus": 1e5}, "aponeurosis": {"stride_x": 2}},
+        {"attachment": {"stiffness": 1e6}},
+    ],
+)
+def test_stiffer_tissue_takes_more_substeps_and_stays_stable(groups) -> None:
+    """The substep is the longest dividing the period within max_substep and 0.9 of the stable
+    step; the tissue then stays finite and bounded under a tool dragging muscle B at 20 mm/s."""
+    tissue = LatticeTissue(params(**groups))
+    n = tissue.substeps(DT)
+    longest = min(tissue.params.integration.max_substep, STABILITY_MARGIN * tissue.stable_substep)
+    assert n > 2 and DT / n <= longest < DT / (n - 1)
+    assert tissue.integration_note(DT).startswith(f"lattice 16 × 6 × 5: {n} substeps of")
+    start = np.array(tissue.params.attachment.point)
+    velocity = np.array([0.0, 0.02, 0.0])
+    for i in range(200):
+        force = tissue.step(DT, start + velocity * i * DT, velocity)
+    assert np.isfinite(tissue.positions).all() and np.abs(tissue.velocities).max() < 0.05
+    assert np.abs(tissue.positions - tissue.nominal_positions).max() < 0.01
+    assert 0.0 < force[1] < 50.0
+
+
 # ---------------------------------------------------------------- rest, stability, pulling
 
 
 def test_intact_object_at_rest_stays_put_for_ten_seconds() -> None:
     """Gravity preload makes the nominal geometry an equilibrium: drift < 1 µm over 10 s."""
-    tissue = Tissue()
+    tissue = LatticeTissue()
     point = tissue.params.attachment.point
     for _ in range(10_000):
         force = tissue.step(DT, point, np.zeros(3))
@@ -194,7 +311,7 @@ def test_intact_object_at_rest_stays_put_for_ten_seconds() -> None:
     assert tissue.n_intact == tissue.n_links and not tissue.break_events
 
 
-def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: Tissue) -> None:
+def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: LatticeTissue) -> None:
     tissue = pulled_intact
     x = tissue.positions
     assert np.isfinite(x).all() and np.abs(tissue.velocities).max() < 0.05
@@ -205,8 +322,8 @@ def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: T
     assert tissue.link_tension.max() < tissue.link_break_force
 
 
-def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: Tissue) -> None:
-    tissue = Tissue()
+def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: LatticeTissue) -> None:
+    tissue = LatticeTissue()
     cut_all_passages(tissue)
     assert tissue.n_intact == 0 and len(tissue.cut_events) == tissue.n_links
     assert {e.passage for e in tissue.cut_events} == set(range(5))
@@ -219,7 +336,7 @@ def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: Tissue) -> 
 
 
 def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
-    tissue = Tissue(params(aponeurosis={"break_stress": 2000.0}))  # 0.6 N per link
+    tissue = LatticeTissue(params(aponeurosis={"break_stress": 2000.0}))  # 0.6 N per link
     pull(tissue, 0.2)
     assert tissue.break_events and not tissue.cut_events
     broken = {e.link for e in tissue.break_events}
@@ -231,8 +348,8 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 # ---------------------------------------------------------------- determinism, backends, read-outs
 
 
-def _scripted_run(backend: str) -> Tissue:
-    tissue = Tissue(params(integration={"kernel": backend}))
+def _scripted_run(backend: str) -> LatticeTissue:
+    tissue = LatticeTissue(params(integration={"kernel": backend}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])
@@ -258,7 +375,7 @@ def test_numba_and_numpy_backends_agree() -> None:
 
 
 def test_read_outs_at_rest() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     p = tissue.params
     assert tissue.n_nodes == 2 * 16 * 6 * 5 and tissue.n_links == 16 * 5
     ends = tissue.link_endpoints()
@@ -278,7 +395,7 @@ def test_read_outs_at_rest() -> None:
 
 
 def test_step_rejects_bad_input() -> None:
-    tissue = Tissue()
+    tissue = LatticeTissue()
     with pytest.raises(ValueError, match="dt"):
         tissue.step(0.0)
     with pytest.raises(ValueError, match="tool_pos"):

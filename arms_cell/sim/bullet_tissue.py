@@ -3,8 +3,10 @@
 Each muscle is a Neo-Hookean soft body in PyBullet's deformable world, loaded from the
 tetrahedral mesh of the same grid as the lattice (:mod:`arms_cell.sim.tet_mesh`), so node i
 is node i in both backends and everything above the tissue (camera, cutting, ground truth)
-is unchanged. PyBullet integrates the elasticity; what it cannot do directly goes by these
-routes (each behaviour measured with pybullet 3.2.7):
+is unchanged. Counts given as 0 are chosen as for the lattice; explicit ones are taken as
+given (the lattice's elongation bound does not concern tetrahedra). PyBullet integrates the
+elasticity; what it cannot do directly goes by these routes (each behaviour measured with
+pybullet 3.2.7):
 
 - Per-node forces: ``applyExternalForce`` on a soft-body node is ignored, so every free node
   is anchored to a small rigid *carrier* (a box of half size ``contact_radius``) and the
@@ -44,19 +46,12 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim._kernels import spring_forces_numpy
+from arms_cell.sim.lattice import SHEAR_PER_YOUNG, resolve_mesh
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
-from arms_cell.sim.tissue import (
-    PREFIX,
-    SHEAR_PER_YOUNG,
-    TissueDivergedError,
-    TissueModel,
-    TissueParams,
-    as_vector3,
-    lumped_masses,
-    muscle_grids,
-)
+from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
 
 NEO_HOOKEAN_SHEAR = 4.0 / 3.0  # μ_NH / μ_L
 NEO_HOOKEAN_BULK_SHIFT = 5.0 / 6.0  # (λ_NH − λ_L) / μ_L
@@ -97,7 +92,7 @@ def load_soft_body(client: BulletClient, grid: np.ndarray, node_mass: float, you
                 NeoHookeanDamping=NEO_HOOKEAN_DAMPING * stiffness_damping, frictionCoeff=friction,
                 collisionMargin=margin, useSelfCollision=0, useFaceContact=0)
         except pybullet.error as error:
-            raise ConfigError(f"{PREFIX}.backend", "pybullet",
+            raise ConfigError("tissue.backend", "pybullet",
                               f"a PyBullet world reset with RESET_USE_DEFORMABLE_WORLD ({error})") from None
 
 
@@ -153,8 +148,7 @@ class BulletTissue(TissueModel):
     def __init__(self, params: TissueParams | None = None, dt: float = 1e-3,
                  client: BulletClient | None = None, table: int | None = None) -> None:
         p = params if params is not None else TissueParams.default()
-        grids = muscle_grids(p.geometry, p.mesh)
-        super().__init__(p, grids, np.concatenate([lumped_masses(g, p.material.density) for g in grids]))
+        super().__init__(p, resolve_mesh(p.geometry, p.mesh, check_springs=False))
         self._dt = float(dt)
         self._owns_world = client is None
         if client is None:
@@ -167,7 +161,7 @@ class BulletTissue(TissueModel):
             CarriedSoftBody(client, grid, self._mass[nodes.ravel()], self._fixed[nodes.ravel()],
                             p.material.young_modulus, p.material.stiffness_damping, p.table_friction,
                             p.pybullet.contact_radius)
-            for grid, nodes in zip(grids, (self._index["A"], self._index["B"]))]
+            for grid, nodes in zip(self._grids, (self._index["A"], self._index["B"]))]
         self._split = self._index["B"].min()
         if p.material.gravity_preload and p.gravity > 0.0:
             for _ in range(round(p.pybullet.settle_time / self._dt)):
@@ -211,6 +205,15 @@ class BulletTissue(TissueModel):
             self.client.stepSimulation()
             self.world_stepped()
         return tool_force
+
+    def substeps(self, dt: float) -> int:
+        """1: each period is one PyBullet world step."""
+        return 1
+
+    def integration_note(self, dt: float) -> str:
+        """The mesh and PyBullet's implicit step, one per period."""
+        return (f"pybullet {self.mesh}: Neo-Hookean FEM soft bodies, one implicit PyBullet step of "
+                f"{self._dt * 1e3:.3g} ms per period; links, grip and drag applied once per period")
 
     def world_stepped(self) -> None:
         """Read the nodes back after a world step: x from PyBullet, v by finite difference."""
