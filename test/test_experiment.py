@@ -90,6 +90,21 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     assert np.isfinite(speed)
 
 
+@pytest.mark.parametrize("change, note", [
+    ("tissue.material.young_modulus=1e5", "lattice 16 × 6 × 5: 3 substeps of 0.333 ms"),  # E doubled
+    ("tissue.aponeurosis.stride_x=2", "lattice 16 × 6 × 5: 3 substeps"),  # a link at every second node
+    ("tissue.geometry.surface_curvature=1.2", "lattice 17 × (7, 6) × 5: 3 substeps"),  # a mesh for the geometry
+])
+def test_experiment_runs_a_changed_tissue_with_the_substeps_and_mesh_it_needs(tmp_path, change, note) -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "arms_cell.cell.cli", "--out", str(tmp_path / "out"), "--set", change,
+         "--set", "run.max_sim_time=0.5"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1, result.stderr  # ran to run.max_sim_time, stably
+    assert note in result.stdout, result.stdout
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["outcome"] == "timeout" and summary["params_set"] == [change, "run.max_sim_time=0.5"]
+
+
 def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     params = write_parameter_file(tmp_path / "bad.yaml", {"pulling_controller.desired_force": -5.0})
     result = subprocess.run(

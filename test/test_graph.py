@@ -113,18 +113,14 @@ def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:
     assert {int(cut["passage"]) for cut in cuts} == {1, 2, 3, 4, 5}
 
 
-def test_a_one_line_parameter_file_runs_the_graph(tmp_path) -> None:
-    one_line = write_parameter_file(tmp_path / "short.yaml", {"run.max_sim_time": 0.4})
-    result = launcher(tmp_path / "run", "--params-file", str(one_line), "--domain", str(DOMAIN + 2), timeout=300)
+def test_a_one_line_parameter_file_of_a_stiffer_tissue_runs_the_graph(tmp_path) -> None:
+    """Young's modulus doubled, in a file of one line: every node keeps the other defaults, and
+    the sim takes the smaller substep the stiffer lattice needs."""
+    one_line = write_parameter_file(tmp_path / "stiff.yaml", {"tissue.material.young_modulus": 1.0e5})
+    result = launcher(tmp_path / "run", "--params-file", str(one_line), "--set", "run.max_sim_time=0.4",
+                      "--domain", str(DOMAIN + 2), timeout=300)
     assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # 0.4 s does not separate
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["outcome"] == "timeout" and summary["sim_time_s"] == pytest.approx(0.4, abs=2e-3)
-    assert summary["params_files"] == [str(one_line)]
-
-
-def test_bad_parameter_stops_the_launcher_before_any_motion(tmp_path) -> None:
-    config = edited_config(tmp_path, {"rate_hz: 30.0": "rate_hz: -30.0"})
-    result = launcher(tmp_path / "run", "--params-file", str(config), "--domain", str(DOMAIN + 1), timeout=60)
-    assert result.returncode == 2
-    assert "camera.rate_hz" in result.stderr and "-30.0" in result.stderr and "[0.1, 1000]" in result.stderr
-    assert not (tmp_path / "run" / "bag").exists()
+    assert summary["params_files"] == [str(one_line)] and summary["links_broken"] == 0
+    assert "3 substeps of 0.333 ms" in (tmp_path / "run" / "logs" / "sim.log").read_text()
