@@ -11,7 +11,6 @@ import subprocess
 import sys
 import textwrap
 import threading
-import time
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,6 +51,7 @@ from arms_cell.bag import (
 )
 from arms_cell.bag.schema import SEPARATOR, interface_prefixes
 from arms_cell.errors import ConfigError
+from waiting import spin_until
 
 REPO = Path(__file__).resolve().parents[1]
 T0 = 1_700_000_000_000_000_000  # ns since the epoch
@@ -140,12 +140,14 @@ def samples() -> list[Sample]:
                 node.create_subscription(type(message), topic, received[topic].append, 100,
                                          raw=True)
                 publishers[topic] = node.create_publisher(type(message), topic, 100)
-        _spin_until(executor, lambda: all(p.get_subscription_count() for p in publishers.values()))
+        spin_until(executor, lambda: all(p.get_subscription_count() for p in publishers.values()),
+                   10.0, "the test's subscriptions to match its publishers")
         out = []
         for i, (topic, message) in enumerate(messages):
             expected = len(received[topic]) + 1
             publishers[topic].publish(message)
-            _spin_until(executor, lambda: len(received[topic]) == expected)
+            spin_until(executor, lambda: len(received[topic]) == expected, 10.0,
+                       f"rclpy to deliver test message {i} on {topic}")
             out.append(Sample(topic, _msg_type(message), message, received[topic][-1],
                               T0 + i * STEP))
         return out
@@ -153,13 +155,6 @@ def samples() -> list[Sample]:
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=context)
-
-
-def _spin_until(executor: SingleThreadedExecutor, done: Any, timeout_s: float = 10.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not done():
-        assert time.monotonic() < deadline, "rclpy did not deliver the test messages"
-        executor.spin_once(timeout_sec=0.01)
 
 
 def _write(directory: Path, samples: list[Sample], **options: Any) -> Path:
@@ -429,6 +424,11 @@ def test_truncated_file_recovers_leading_chunks(tmp_path: Path) -> None:
 
 _KILLED_RECORDER = """
 import os, signal, sys, time
+
+# The writer's wall clock, advanced by hand: the flush period passes without waiting for it.
+now = [1000.0]
+time.monotonic = lambda: now[0]
+
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from arms_cell.bag import BagWriter
@@ -443,7 +443,7 @@ for i in range({count}):
     if mode == "explicit" and i == 50:
         writer.flush()
     if mode == "period" and i == 1:
-        time.sleep(0.1)
+        now[0] += 0.1  # twice the flush period since the writer opened
     data = serialize_message(JointState(name=["j1"], position=[float(i)]))
     writer.write("/joint_states", data, {t0} + i * {step})
 os.kill(os.getpid(), signal.SIGKILL)

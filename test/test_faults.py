@@ -6,6 +6,7 @@ import json
 import os
 import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -13,10 +14,13 @@ import numpy as np
 import pytest
 import rclpy
 from mcap.reader import make_reader
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
+from std_srvs.srv import SetBool
 
 from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
@@ -24,6 +28,7 @@ from arms_cell.interfaces import topics
 from arms_cell.nodes.convert import stamp_of_step
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 from cell_config import QUICK_MOVES, edited_config
+from waiting import spin_until, wait_until
 
 #: A short lockstep timeout, for the test that silences a node on purpose (a loaded machine can
 #: stall a node for a second, so the tests that expect no fault keep the default 10 s).
@@ -36,12 +41,8 @@ def start_cell(out: Path, config: Path, domain: int) -> subprocess.Popen:
 
 
 def wait_for_log(path: Path, text: str, timeout: float = 120.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if path.exists() and text in path.read_text(errors="replace"):
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"'{text}' not in {path} after {timeout} s")
+    wait_until(lambda: path.exists() and text in path.read_text(errors="replace"), timeout,
+               f"'{text}' in {path}", interval=0.05)
 
 
 def processes_of(out: Path) -> list[str]:
@@ -87,14 +88,22 @@ def test_unknown_parameter_file(tmp_path) -> None:
 
 def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_path) -> None:
     domain = 91
-    # The scripted exchange below takes about 3 s after the first state, plus the time the
-    # commands take to match on a loaded machine; the lockstep timeout must not end it first.
+    # The scripted exchange below must not be ended by the lockstep timeout: from the first state
+    # to the sim's first answer (which restarts it), the time discovery takes on a loaded machine.
     config = edited_config(tmp_path, {"timeout: 10.0": "timeout: 8.0", "hold_time: 0.5": "hold_time: 0.3",
                                     "wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]":
                                     "wait_for_nodes: [fault_probe]", "start_grace: 1.0": "start_grace: 0.5"})
     env = node_environment(domain)
     sim = subprocess.Popen(["sim", "--ros-args", "--params-file", str(config)], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []  # what the sim says, as it says it
+
+    def read() -> None:
+        for line in sim.stdout:
+            lines.append(line)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     node = Node("fault_probe", context=context)
@@ -103,54 +112,75 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
     states: dict[str, list[JointState]] = {"cutting_arm": [], "pulling_arm": []}
     for arm, topic in (("cutting_arm", topics.CUTTING_JOINTS), ("pulling_arm", topics.PULLING_JOINTS)):
         node.create_subscription(JointState, topic.name, lambda m, a=arm: states[a].append(m), LOCKSTEP_QOS)
-    publishers = {arm: node.create_publisher(JointState, t.name, LOCKSTEP_QOS)
-                  for arm, t in (("cutting_arm", topics.CUTTING_COMMAND), ("pulling_arm", topics.PULLING_COMMAND))}
+    # The pulling arm gets one command: a writer of depth 1 has it acknowledged at once (a deeper
+    # one waits for its periodic heartbeat, 3 s).
+    publishers = {"cutting_arm": node.create_publisher(JointState, topics.CUTTING_COMMAND.name, LOCKSTEP_QOS),
+                  "pulling_arm": node.create_publisher(JointState, topics.PULLING_COMMAND.name,
+                                                       QoSProfile(depth=1, reliability=LOCKSTEP_QOS.reliability,
+                                                                  durability=LOCKSTEP_QOS.durability))}
+    pause = node.create_client(SetBool, topics.PAUSE_SERVICE)
+    rejections = ["non-finite torque at joint index [0]", "torque command has 6 values, expected 7",
+                  "stamped for step 5, the current state is step 0"]
 
-    def spin(seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+    def output() -> str:
+        return "".join(lines)
 
     def command(arm: str, effort, step: int = 0) -> None:
         publishers[arm].publish(JointState(header=Header(stamp=stamp_of_step(step, 1e-3)),
                                            effort=[float(e) for e in effort]))
 
+    def sim_step() -> str:
+        """The sim's own account of its step: resuming answers 'running at step N'. Asked once
+        the sim has acted on the commands awaited before, so the answer comes after them."""
+        future = pause.call_async(SetBool.Request(data=False))
+        executor.spin_until_future_complete(future, timeout_sec=10)
+        assert future.done() and future.result() is not None, "the sim's pause service did not answer"
+        executor.spin_once(timeout_sec=0)  # a state already delivered is counted
+        return future.result().message
+
+    def failed(why: str) -> None:
+        sim.kill()
+        reader.join(timeout=10)
+        pytest.fail(f"{why}; {len(states['cutting_arm'])} states; the sim said:\n{output()}")
+
     try:
-        deadline = time.monotonic() + 60
-        while not (states["cutting_arm"] and states["pulling_arm"]) and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
-        assert states["cutting_arm"], "the sim published no state"
-        while any(p.get_subscription_count() < 1 for p in publishers.values()):  # matched, so nothing is lost
-            executor.spin_once(timeout_sec=0.05)
-        spin(0.5)  # and matched on the sim's side too
-        hold = [0.0] * 7  # a valid command
+        spin_until(executor, lambda: states["cutting_arm"] and states["pulling_arm"], 60,
+                   "the sim's first state of both arms", interval=0.1)
+        # matched, so nothing is lost
+        spin_until(executor, lambda: all(p.get_subscription_count() >= 1 for p in publishers.values()), 30,
+                   "the probe's command publishers to match the sim's subscriptions")
+        assert pause.wait_for_service(timeout_sec=30), "the sim offers no pause service"
+        command("pulling_arm", [0.0] * 7)  # a valid command, waiting in the sim before the bad ones come
+        assert publishers["pulling_arm"].wait_for_all_acked(Duration(seconds=10)), "the sim did not take the hold"
         command("cutting_arm", [np.nan] + [0.0] * 6)
         command("cutting_arm", [np.inf] * 7)
         command("cutting_arm", [0.0] * 6)
         command("cutting_arm", [0.0] * 7, step=5)
-        command("pulling_arm", hold)
-        spin(1.0)
-        assert len(states["cutting_arm"]) == 1, "a rejected command must not advance the sim"
+        # the sim has judged all four (they come in order; the last one's verdict is logged last)
+        wait_until(lambda: all(text in output() for text in rejections), 30,
+                   lambda: f"the sim's verdicts on the bad commands:\n{output()}")
+        answer = sim_step()
+        if answer != "running at step 0" or len(states["cutting_arm"]) != 1:
+            failed(f"a rejected command must not advance the sim (it answered '{answer}')")
         command("cutting_arm", [0.0] * 7)  # now a good one: the sim steps
-        spin(1.5)
-        if len(states["cutting_arm"]) != 2:
-            sim.kill()
-            pytest.fail(f"{len(states['cutting_arm'])} states after a good command; the sim said:\n"
-                        f"{sim.communicate()[0]}")
+        spin_until(executor, lambda: len(states["cutting_arm"]) >= 2, 30, "the sim's state after a good command")
+        answer = sim_step()
+        if answer != "running at step 1" or len(states["cutting_arm"]) != 2:
+            failed(f"one good command must advance the sim by one step (it answered '{answer}')")
         sim.wait(timeout=30)  # nothing more comes: the safe stop, then exit 3
-        output = sim.stdout.read()
+        reader.join(timeout=10)
     finally:
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=context)
         if sim.poll() is None:
             sim.kill()
-    assert sim.returncode == 3, output
-    assert "non-finite torque at joint index [0]" in output
-    assert "torque command has 6 values, expected 7" in output
-    assert "stamped for step 5, the current state is step 0" in output
-    assert "silent: cutting_controller" in output and "pulling_controller" in output
-    assert "stopping the arms safely" in output and "arms held" in output
+    said = output()
+    assert sim.returncode == 3, said
+    for text in rejections:
+        assert text in said
+    assert "silent: cutting_controller" in said and "pulling_controller" in said
+    assert "stopping the arms safely" in said and "arms held" in said
     final = states["cutting_arm"][-1]
     assert max(abs(v) for v in final.velocity) < 0.05  # held still
     assert all(np.isfinite(final.position))

@@ -25,6 +25,7 @@ from geometry_msgs.msg import Point, Pose, PoseStamped, Vector3, Wrench, WrenchS
 from mcap.reader import make_reader
 from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import ParameterType
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -43,6 +44,7 @@ from arms_cell.nodes.base import EXIT_BAD_CONFIG
 from arms_cell.nodes.parameters import declare_and_validate
 from arms_cell.nodes.recorder import READY_FILE, STOP_SERVICE
 from arms_cell.params import ParamSpec
+from waiting import wait_until
 
 REPO = Path(__file__).resolve().parents[1]
 BURST = 20_000  # JointState messages published as fast as a Python publisher can
@@ -50,6 +52,10 @@ BURST = 20_000  # JointState messages published as fast as a Python publisher ca
 # every publisher of the cell (arms_cell/nodes/qos.py), which the recorder asks for.
 PUBLISHER_QOS = QoSProfile(depth=BURST + 1000, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: For a topic that carries a single message: the writer keeps it, and (its history full) asks
+#: for its acknowledgement at once, where a deeper writer waits for its periodic heartbeat (3 s).
+ONE_MESSAGE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def _stamp(i: int) -> Time:
@@ -114,11 +120,11 @@ class Recorder:
         return self.log.read_text()
 
     def wait_ready(self, bag: Path, timeout_s: float = 30.0) -> None:
-        deadline = time.monotonic() + timeout_s
-        while not (bag / READY_FILE).exists():
+        def ready() -> bool:
             assert self.process.poll() is None, f"recorder exited early:\n{self.stderr()}"
-            assert time.monotonic() < deadline, f"recorder not ready:\n{self.stderr()}"
-            time.sleep(0.02)
+            return (bag / READY_FILE).exists()
+
+        wait_until(ready, timeout_s, lambda: f"the recorder's {bag / READY_FILE}:\n{self.stderr()}")
         assert "recorder ready" in self.stderr()
 
     def wait(self, timeout_s: float = 30.0) -> int:
@@ -154,14 +160,20 @@ def peer(domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[Node]:
         rclpy.shutdown(context=context)
 
 
-def _publishers(node: Node, types: dict[str, type]) -> dict[str, Any]:
-    publishers = {topic: node.create_publisher(cls, topic, PUBLISHER_QOS)
+def _publishers(node: Node, types: dict[str, type], qos: QoSProfile = PUBLISHER_QOS) -> dict[str, Any]:
+    publishers = {topic: node.create_publisher(cls, topic, qos)
                   for topic, cls in types.items()}
-    deadline = time.monotonic() + 20.0
-    while not all(p.get_subscription_count() for p in publishers.values()):
-        assert time.monotonic() < deadline, "the recorder's subscriptions did not match"
-        time.sleep(0.02)
+    wait_until(lambda: all(p.get_subscription_count() for p in publishers.values()), 20.0,
+               f"the recorder's subscriptions to match the publishers of {sorted(types)}")
     return publishers
+
+
+def _assert_acked(*publishers: Any, timeout_s: float = 10.0) -> None:
+    """Wait until the recorder's (reliable) readers hold every message published so far
+    (at once with ONE_MESSAGE_QOS)."""
+    for publisher in publishers:
+        assert publisher.wait_for_all_acked(Duration(seconds=timeout_s)), \
+            f"the recorder did not acknowledge the messages on {publisher.topic_name} in {timeout_s} s"
 
 
 def _bag_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
@@ -255,13 +267,11 @@ def test_sigterm_mid_stream_leaves_an_indexed_bag_with_everything_before_it(
     with peer(62, monkeypatch) as node:
         publisher = _publishers(node, {topic: JointState})[topic]
         before_signal = 0
-        for i in range(8_000):  # 10 messages per ms, the cell's rate
+        for i in range(8_000):  # as fast as a Python publisher can, the signal in the middle
             if i == 5_000:
                 recorder.process.send_signal(signal.SIGTERM)
                 before_signal = i
             publisher.publish(_burst(i))
-            if i % 100 == 99:
-                time.sleep(0.01)
         assert recorder.wait() == 0, recorder.stderr()
     _, recorded = zip(*sorted(_bag_messages(bag)[topic]), strict=True)
     assert len(recorded) >= before_signal
@@ -282,12 +292,17 @@ def test_stop_service_closes_the_bag_and_sim_time_stamps_unstamped_messages(
     now = Time(sec=5, nanosec=123_000)
     with peer(63, monkeypatch) as node:
         publishers = _publishers(node, {"/clock": Clock, "/sim/ground_truth": Float64MultiArray,
-                                        "/sim/link_markers": MarkerArray})
+                                        "/sim/link_markers": MarkerArray}, ONE_MESSAGE_QOS)
         publishers["/clock"].publish(Clock(clock=now))
-        time.sleep(0.5)  # the recorder's clock takes it
+        # The recorder's node has the clock message before the unstamped ones are published:
+        # its recording reader acknowledged it, its time source's (best-effort) reader got the
+        # same delivery and is handled first (the executor takes subscriptions in creation order).
+        _assert_acked(publishers["/clock"])
         publishers["/sim/ground_truth"].publish(Float64MultiArray(data=[1.0, 2.0]))
         publishers["/sim/link_markers"].publish(MarkerArray())
-        time.sleep(0.5)
+        # Queued messages are not recorded once the stop service answers: the recorder's readers
+        # hold both before the request is sent (its executor takes subscriptions before services).
+        _assert_acked(publishers["/sim/ground_truth"], publishers["/sim/link_markers"])
         client = node.create_client(Trigger, STOP_SERVICE)
         assert client.wait_for_service(timeout_sec=10.0)
         future = client.call_async(Trigger.Request())
