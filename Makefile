@@ -9,7 +9,7 @@ SOURCES := $(shell find arms_cell config urdf resource -type f -not -name '*.pyc
 SHELL := /bin/bash
 OUT ?= out
 
-.PHONY: setup run test urdf clean
+.PHONY: setup run test test-fast urdf clean
 
 setup: $(BUILD_STAMP)
 
@@ -28,6 +28,10 @@ run: setup
 
 test: setup
 	source ./env.sh && python -m pytest -q test
+
+# The unit tier: no process, no ROS graph, no soft bodies, no whole-cell run (markers in setup.cfg).
+test-fast: setup
+	source ./env.sh && python -m pytest -q test -m "not integration and not slow"
 
 urdf: $(REQUIREMENTS_STAMP)
 	$(VENV)/bin/python -m arms_cell.model.urdf_gen

@@ -450,6 +450,7 @@ os.kill(os.getpid(), signal.SIGKILL)
 """
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("mode", ["explicit", "size", "period"])
 def test_killed_recorder_leaves_a_readable_bag(mode: str, tmp_path: Path) -> None:
     count = 55 if mode != "size" else 100

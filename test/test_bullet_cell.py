@@ -16,6 +16,9 @@ import pytest
 
 from cell_config import QUICK_MOVES, edited_config
 
+# Both runs are processes (the in-process runner's CLI, and the launcher's node graph).
+pytestmark = pytest.mark.integration
+
 DOMAIN = 74
 ONE_COARSE_PASSAGE = {
     **QUICK_MOVES,

@@ -68,6 +68,7 @@ def test_pybullet_keeps_the_node_order_of_the_vtk_file(tmp_path: Path) -> None:
 # ---------------------------------------------------------------- material
 
 
+@pytest.mark.slow
 def test_pybullet_block_in_uniaxial_tension_obeys_hooke() -> None:
     """The lattice's static load test on PyBullet: F/δ = E A / L and lateral strain −ν ε, ν = 1/4.
 
@@ -113,6 +114,7 @@ def coarse() -> BulletTissue:
     return BulletTissue(TissueParams.from_mapping(COARSE))
 
 
+@pytest.mark.slow
 def test_settled_object_stays_at_rest_under_its_grip(coarse: BulletTissue) -> None:
     """After settling (1 s, then 0.25 s gripped): < 10 µm drift over 0.3 s, nodes slower than
     0.1 mm/s, grip force < 0.1 N. The lattice holds 1 µm over 10 s; here the carriers' friction
@@ -142,6 +144,7 @@ def test_settled_object_stays_at_rest_under_its_grip(coarse: BulletTissue) -> No
     assert start[bottom, 2].min() > p.geometry.table_height - 1e-4  # on the table, not in it
 
 
+@pytest.mark.slow
 def test_bad_step_input_is_refused(coarse: BulletTissue) -> None:
     with pytest.raises(ValueError, match="time step"):
         coarse.step(2e-3)
@@ -160,6 +163,7 @@ def test_a_world_that_is_not_deformable_is_refused() -> None:
 # ---------------------------------------------------------------- agreement with the lattice
 
 
+@pytest.mark.slow
 def test_same_scenario_agrees_with_the_lattice() -> None:
     """Pull at 100 N, cut the top links, hold: both backends on the 13 × 5 × 4 mesh.
 

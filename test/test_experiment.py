@@ -21,6 +21,7 @@ def experiment_2() -> dict:
     return InProcessCell(load_cell_parameters(CONFIG, 2)).run()
 
 
+@pytest.mark.slow
 def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None:
     summary = experiment_2
     assert summary["outcome"] == "done" and summary["separated"]
@@ -34,6 +35,7 @@ def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None
     assert summary["joint_limit_crossings"] == {"cutting_arm": 0, "pulling_arm": 0}
 
 
+@pytest.mark.slow
 def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> None:
     target = experiment_2["pulling_force_target_n"]
     assert target == 100.0
@@ -44,11 +46,13 @@ def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> N
     assert all(d > 0 for d in opening) and opening == sorted(opening)
 
 
+@pytest.mark.slow
 def test_experiment_2_tracks_the_moving_guide_line_on_the_first_passages(experiment_2) -> None:
     first, second = experiment_2["passages"][:2]
     assert first["tracking_error_rms_m"] < 1e-3 and second["tracking_error_rms_m"] < 1e-3
 
 
+@pytest.mark.slow
 def test_same_config_same_summary() -> None:
     params = load_cell_parameters(CONFIG, 2)
     params["run.max_sim_time"] = 2.5
@@ -60,6 +64,7 @@ def test_same_config_same_summary() -> None:
     assert runs[0]["passages"], "the first passage should have started within 2.5 s"
 
 
+@pytest.mark.integration
 def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     params = tmp_path / "short.yaml"
     params.write_text(CONFIG.read_text().replace("max_sim_time: 90.0", "max_sim_time: 1.5"))
@@ -76,6 +81,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     assert np.isfinite(speed)
 
 
+@pytest.mark.integration
 def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     params = tmp_path / "bad.yaml"
     params.write_text(CONFIG.read_text().replace("desired_force: 100.0", "desired_force: -5.0"))

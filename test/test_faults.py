@@ -59,6 +59,7 @@ def assert_valid_bag(bag: Path) -> int:
         return sum(1 for c, _, raw in reader.messages() if reader.deserialize(raw, c.msgtype) is not None)
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize(
     "replace, fragments",
     [
@@ -80,12 +81,14 @@ def test_bad_configuration_is_refused_before_any_motion(tmp_path, replace, fragm
     assert not (tmp_path / "run" / "logs").exists()  # no node was started
 
 
+@pytest.mark.integration
 def test_unknown_parameter_file(tmp_path) -> None:
     result = subprocess.run(["cell", "--out", str(tmp_path), "--params-file", str(tmp_path / "nope.yaml")],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "nope.yaml: parameter file not found" in result.stderr
 
 
+@pytest.mark.integration
 def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_path) -> None:
     domain = 91
     # The scripted exchange below must not be ended by the lockstep timeout: from the first state
@@ -186,6 +189,7 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
     assert all(np.isfinite(final.position))
 
 
+@pytest.mark.integration
 def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_path) -> None:
     out = tmp_path / "run"
     launcher = start_cell(out, edited_config(tmp_path, SILENCE_TIMEOUT), domain=92)
@@ -207,6 +211,7 @@ def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_pat
     assert max(abs(v) for v in last.velocity) < 0.05
 
 
+@pytest.mark.integration
 def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
     out = tmp_path / "run"
     launcher = start_cell(out, edited_config(tmp_path, QUICK_MOVES), domain=93)
@@ -220,6 +225,7 @@ def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
     assert assert_valid_bag(out / "bag") > 0
 
 
+@pytest.mark.integration
 def test_two_cells_on_two_domains_do_not_see_each_other(tmp_path) -> None:
     replace = dict(QUICK_MOVES, **{"max_sim_time: 90.0": "max_sim_time: 0.6"})
     runs = []

@@ -21,6 +21,9 @@ from arms_cell.experiment.runner import InProcessCell, load_cell_parameters
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, edited_config
 
+# Every test runs the launcher: six processes over DDS.
+pytestmark = pytest.mark.integration
+
 DOMAIN = 71
 
 

@@ -47,6 +47,7 @@ def test_every_executable_is_in_lib_arms_cell(prefix: Path) -> None:
         assert path.is_file() and os.access(path, os.X_OK), f"{path} missing or not executable"
 
 
+@pytest.mark.integration
 def test_installed_model_check_runs_outside_the_checkout(prefix: Path, tmp_path: Path) -> None:
     exe = prefix / "lib" / "arms_cell" / "model_check"
     result = subprocess.run([str(exe)], cwd=tmp_path, capture_output=True, text=True, timeout=60)
@@ -55,6 +56,7 @@ def test_installed_model_check_runs_outside_the_checkout(prefix: Path, tmp_path:
     assert "tool p (m)     = [0.22 0.19 0.38]" in result.stdout
 
 
+@pytest.mark.integration
 def test_model_check_reports_a_bad_parameter(prefix: Path, tmp_path: Path) -> None:
     params = tmp_path / "bad.yaml"
     params.write_text("/**:\n  ros__parameters:\n    cutting_arm:\n      base_position: [0.0, 9.0, 0.0]\n")

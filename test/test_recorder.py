@@ -199,6 +199,7 @@ def _assert_indexed(bag: Path, count: int, compression: str = "zstd") -> None:
 # --- the recorder ----------------------------------------------------------------------------
 
 
+@pytest.mark.integration
 def test_records_every_message_and_stops_on_sigint(
     tmp_path: Path, recorders: list[Recorder], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -255,6 +256,7 @@ def test_records_every_message_and_stops_on_sigint(
     assert f"/pulling_arm/joint_states {BURST}" in recorder.stderr()
 
 
+@pytest.mark.integration
 def test_sigterm_mid_stream_leaves_an_indexed_bag_with_everything_before_it(
     tmp_path: Path, recorders: list[Recorder], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -281,6 +283,7 @@ def test_sigterm_mid_stream_leaves_an_indexed_bag_with_everything_before_it(
     _assert_indexed(bag, len(recorded), "lz4")
 
 
+@pytest.mark.integration
 def test_stop_service_closes_the_bag_and_sim_time_stamps_unstamped_messages(
     tmp_path: Path, recorders: list[Recorder], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -320,6 +323,7 @@ def test_stop_service_closes_the_bag_and_sim_time_stamps_unstamped_messages(
     _assert_indexed(bag, 3)
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize(("params", "expected"), [
     (["recorder.compression:=gzip"],
      ["'recorder.compression'", "'gzip'", "['zstd', 'lz4', 'none']"]),

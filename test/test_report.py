@@ -263,6 +263,7 @@ def test_bag_without_parameters_falls_back_to_the_default(tmp_path: Path,
     assert "| quantity | experiment 2 |" in report and "| wall time (s) | 12.5 |" in report
 
 
+@pytest.mark.integration
 def test_report_needs_no_ros_graph() -> None:
     probe = "import sys, arms_cell.report.cli; sys.exit('rclpy' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", probe], check=False).returncode == 0
