@@ -28,6 +28,7 @@ def experiment_2(experiment_2_cell) -> dict:
     return experiment_2_cell.summary(wall_time=1.0)
 
 
+@pytest.mark.slow
 def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None:
     summary = experiment_2
     assert summary["outcome"] == "done" and summary["separated"]
@@ -41,6 +42,7 @@ def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None
     assert summary["joint_limit_crossings"] == {"cutting_arm": 0, "pulling_arm": 0}
 
 
+@pytest.mark.slow
 def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> None:
     target = experiment_2["pulling_force_target_n"]
     assert target == 100.0
@@ -51,11 +53,13 @@ def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> N
     assert all(d > 0 for d in opening) and opening == sorted(opening)
 
 
+@pytest.mark.slow
 def test_experiment_2_tracks_the_moving_guide_line_on_the_first_passages(experiment_2) -> None:
     first, second = experiment_2["passages"][:2]
     assert first["tracking_error_rms_m"] < 1e-3 and second["tracking_error_rms_m"] < 1e-3
 
 
+@pytest.mark.slow
 def test_cut_events_carry_the_passage_that_cut_them(experiment_2_cell) -> None:
     cuts = experiment_2_cell.scene.tissue.cut_events
     records = experiment_2_cell.supervisor.passages
@@ -65,6 +69,7 @@ def test_cut_events_carry_the_passage_that_cut_them(experiment_2_cell) -> None:
         assert passage.index == event.passage and passage.t_start <= event.time <= passage.t_end + 0.1
 
 
+@pytest.mark.slow
 def test_same_config_same_summary() -> None:
     params = load_cell_params(assignments=["run.max_sim_time=2.5"], experiment=2)
     runs = [InProcessCell(params).run() for _ in range(2)]
@@ -75,6 +80,7 @@ def test_same_config_same_summary() -> None:
     assert runs[0]["passages"], "the first passage should have started within 2.5 s"
 
 
+@pytest.mark.integration
 def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     params = write_parameter_file(tmp_path / "short.yaml", {"run.max_sim_time": 1.5})  # one line changed
     result = subprocess.run(
@@ -90,6 +96,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     assert np.isfinite(speed)
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("change, note", [
     ("tissue.material.young_modulus=1e5", "lattice 16 × 6 × 5: 3 substeps of 0.333 ms"),  # E doubled
     ("tissue.aponeurosis.stride_x=2", "lattice 16 × 6 × 5: 3 substeps"),  # a link at every second node
@@ -105,6 +112,7 @@ def test_experiment_runs_a_changed_tissue_with_the_substeps_and_mesh_it_needs(tm
     assert summary["outcome"] == "timeout" and summary["params_set"] == [change, "run.max_sim_time=0.5"]
 
 
+@pytest.mark.integration
 def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     params = write_parameter_file(tmp_path / "bad.yaml", {"pulling_controller.desired_force": -5.0})
     result = subprocess.run(

@@ -25,6 +25,9 @@ from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from cell_config import QUICK_MOVES, edited_config
 
+# Every test runs the launcher: six processes over DDS.
+pytestmark = pytest.mark.integration
+
 DOMAIN = 71
 
 

@@ -27,6 +27,7 @@ def test_node_parameters_give_every_node_the_whole_run(tmp_path: Path) -> None:
     assert "use_sim_time: true" in path.read_text()
 
 
+@pytest.mark.integration
 def test_stopping_the_nodes_closes_their_logs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(launch, "node_command", lambda name, params_file: [sys.executable, "-c",
                                                                            "import time; time.sleep(60)"])
@@ -39,6 +40,7 @@ def test_stopping_the_nodes_closes_their_logs(tmp_path: Path, monkeypatch: pytes
     assert all(node.log_file.closed for node in nodes)
 
 
+@pytest.mark.integration
 def test_a_failed_run_exits_1_with_its_reason(tmp_path: Path) -> None:
     """A guide line must come within 10 ms of sim time: sooner or later one does not, and the
     supervisor fails the run."""

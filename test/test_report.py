@@ -262,6 +262,7 @@ def test_bag_without_parameters_falls_back_to_the_default(tmp_path: Path,
     assert "| quantity | experiment 2 |" in report and "| wall time (s) | 12.5 |" in report
 
 
+@pytest.mark.integration
 def test_report_needs_no_ros_graph_nor_the_simulator() -> None:
     probe = ("import sys, arms_cell.report.cli; "
              "print(' '.join(m for m in ('rclpy', 'pybullet', 'numba') if m in sys.modules))")
