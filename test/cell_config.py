@@ -1,22 +1,18 @@
-"""Variants of config/cell.yaml for the tests that run the real processes."""
+"""Parameter files for the tests that run the real processes: a few values over the defaults."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-from arms_cell.resources import share_path
+from arms_cell.config.files import write_parameter_file
 
 #: Faster knife moves: the same passages, about a third of the simulated time.
-QUICK_MOVES = {"cut_speed: 0.08": "cut_speed: 0.25", "move_speed: 0.15": "move_speed: 0.4",
-               "min_move_duration: 0.4": "min_move_duration: 0.2", "start_delay: 0.3": "start_delay: 0.2"}
+QUICK_MOVES = {"supervisor.cut_speed": 0.25, "supervisor.move_speed": 0.4, "supervisor.min_move_duration": 0.2,
+               "supervisor.start_delay": 0.2}
 
 
-def edited_config(directory: Path, replacements: dict[str, str]) -> Path:
-    """directory/cell.yaml: the package's config with each text replaced (each must occur)."""
-    text = share_path("config", "cell.yaml").read_text()
-    for old, new in replacements.items():
-        assert old in text, old
-        text = text.replace(old, new)
-    path = directory / "cell.yaml"
-    path.write_text(text)
-    return path
+def overlay(directory: Path, values: dict[str, Any]) -> Path:
+    """directory/cell.yaml: a parameter file giving only ``values`` (flat names); the rest keeps
+    the defaults."""
+    return write_parameter_file(directory / "cell.yaml", values)

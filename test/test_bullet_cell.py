@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from cell_config import QUICK_MOVES, edited_config
+from cell_config import QUICK_MOVES, overlay
 
 # Both runs are processes (the in-process runner's CLI, and the launcher's node graph).
 pytestmark = pytest.mark.integration
@@ -22,11 +22,11 @@ pytestmark = pytest.mark.integration
 DOMAIN = 74
 ONE_COARSE_PASSAGE = {
     **QUICK_MOVES,
-    "backend: lattice": "backend: pybullet",
-    "nodes_x: 0\n": "nodes_x: 8\n", "nodes_y: 0 ": "nodes_y: 4 ", "nodes_z: 0 ": "nodes_z: 3 ",
-    "radius: 0.025": "radius: 0.04",  # the coarse mesh has no muscle-B node within 25 mm of the grip
-    "max_passages: 7": "max_passages: 1",
-    "settle_time: 1.0": "settle_time: 0.3",
+    "tissue.backend": "pybullet",
+    "tissue.mesh.nodes_x": 8, "tissue.mesh.nodes_y": 4, "tissue.mesh.nodes_z": 3,
+    "tissue.attachment.radius": 0.04,  # the coarse mesh has no muscle-B node within 25 mm of the grip
+    "supervisor.max_passages": 1,
+    "tissue.pybullet.settle_time": 0.3,
 }
 TOP_LINKS = 8  # nodes_x links on the top level
 
@@ -34,7 +34,7 @@ TOP_LINKS = 8  # nodes_x links on the top level
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> dict[str, tuple[subprocess.CompletedProcess, dict]]:
     base = tmp_path_factory.mktemp("bullet")
-    config = edited_config(base, ONE_COARSE_PASSAGE)
+    config = overlay(base, ONE_COARSE_PASSAGE)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     commands = {
         "experiment": [sys.executable, "-m", "arms_cell.cell.cli"],

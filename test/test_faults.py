@@ -27,12 +27,12 @@ from arms_cell.launch import node_environment
 from arms_cell.interfaces import topics
 from arms_cell.nodes.convert import stamp_of_step
 from arms_cell.nodes.qos import LOCKSTEP_QOS
-from cell_config import QUICK_MOVES, edited_config
+from cell_config import QUICK_MOVES, overlay
 from waiting import spin_until, wait_until
 
 #: A short lockstep timeout, for the test that silences a node on purpose (a loaded machine can
 #: stall a node for a second, so the tests that expect no fault keep the default 10 s).
-SILENCE_TIMEOUT = dict(QUICK_MOVES, **{"timeout: 10.0": "timeout: 3.0", "hold_time: 0.5": "hold_time: 0.3"})
+SILENCE_TIMEOUT = dict(QUICK_MOVES, **{"lockstep.timeout": 3.0, "lockstep.hold_time": 0.3})
 
 
 def start_cell(out: Path, config: Path, domain: int) -> subprocess.Popen:
@@ -61,18 +61,17 @@ def assert_valid_bag(bag: Path) -> int:
 
 @pytest.mark.integration
 @pytest.mark.parametrize(
-    "replace, fragments",
+    "values, fragments",
     [
-        ({"desired_force: 100.0": "desired_force: 1000.0"}, ["pulling_controller.desired_force", "1000.0", "[0, 300]"]),
-        ({"rate_hz: 30.0": "rate_hz: fast"}, ["camera.rate_hz", "'fast'", "number"]),
-        ({"urdf: lwr4_knife.urdf": "urdf: missing_knife.urdf"}, ["missing_knife.urdf", "URDF file not found"]),
-        ({"base_position: [0.0, 0.4, 0.0]": "base_position: [0.0, 1.4, 0.0]"},
-         ["pulling_arm.base_position", "[0.0, 1.4, 0.0]", "unreachable"]),
-        ({"max_sim_time: 90.0": "max_sim_tme: 90.0"}, ["run.max_sim_tme", "a known parameter name"]),
+        ({"pulling_controller.desired_force": 1000.0}, ["pulling_controller.desired_force", "1000.0", "[0, 300]"]),
+        ({"camera.rate_hz": "fast"}, ["camera.rate_hz", "'fast'", "number"]),
+        ({"cutting_arm.urdf": "missing_knife.urdf"}, ["missing_knife.urdf", "URDF file not found"]),
+        ({"pulling_arm.base_position": [0.0, 1.4, 0.0]}, ["pulling_arm.base_position", "[0.0, 1.4, 0.0]", "unreachable"]),
+        ({"run.max_sim_tme": 90.0}, ["run.max_sim_tme", "a known parameter name"]),
     ],
 )
-def test_bad_configuration_is_refused_before_any_motion(tmp_path, replace, fragments) -> None:
-    config = edited_config(tmp_path, replace)
+def test_bad_configuration_is_refused_before_any_motion(tmp_path, values, fragments) -> None:
+    config = overlay(tmp_path, values)
     result = subprocess.run(["cell", "--out", str(tmp_path / "run"), "--params-file", str(config)],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2, result.stderr
@@ -93,9 +92,8 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
     domain = 91
     # The scripted exchange below must not be ended by the lockstep timeout: from the first state
     # to the sim's first answer (which restarts it), the time discovery takes on a loaded machine.
-    config = edited_config(tmp_path, {"timeout: 10.0": "timeout: 8.0", "hold_time: 0.5": "hold_time: 0.3",
-                                    "wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]":
-                                    "wait_for_nodes: [fault_probe]", "start_grace: 1.0": "start_grace: 0.5"})
+    config = overlay(tmp_path, {"lockstep.timeout": 8.0, "lockstep.hold_time": 0.3,
+                                "lockstep.wait_for_nodes": ["fault_probe"], "lockstep.start_grace": 0.5})
     env = node_environment(domain)
     sim = subprocess.Popen(["sim", "--ros-args", "--params-file", str(config)], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -192,7 +190,7 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
 @pytest.mark.integration
 def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_path) -> None:
     out = tmp_path / "run"
-    launcher = start_cell(out, edited_config(tmp_path, SILENCE_TIMEOUT), domain=92)
+    launcher = start_cell(out, overlay(tmp_path, SILENCE_TIMEOUT), domain=92)
     try:
         wait_for_log(out / "logs" / "supervisor.log", "cut, passage 1")
         victim = [line for line in processes_of(out) if "lib/arms_cell/cutting_controller" in line]
@@ -214,7 +212,7 @@ def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_pat
 @pytest.mark.integration
 def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
     out = tmp_path / "run"
-    launcher = start_cell(out, edited_config(tmp_path, QUICK_MOVES), domain=93)
+    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=93)
     wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
     start = time.monotonic()
     launcher.send_signal(signal.SIGTERM)
@@ -227,12 +225,12 @@ def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
 
 @pytest.mark.integration
 def test_two_cells_on_two_domains_do_not_see_each_other(tmp_path) -> None:
-    replace = dict(QUICK_MOVES, **{"max_sim_time: 90.0": "max_sim_time: 0.6"})
+    short = dict(QUICK_MOVES, **{"run.max_sim_time": 0.6})
     runs = []
     for domain in (94, 95):
         base = tmp_path / str(domain)
         base.mkdir()
-        runs.append((base / "run", start_cell(base / "run", edited_config(base, replace), domain)))
+        runs.append((base / "run", start_cell(base / "run", overlay(base, short), domain)))
     for out, launcher in runs:
         _, stderr = launcher.communicate(timeout=300)
         assert launcher.returncode == 1, stderr  # stopped by max_sim_time, not separated

@@ -23,7 +23,7 @@ from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.cell.timing import SUPERVISOR_DELAY
-from cell_config import QUICK_MOVES, edited_config
+from cell_config import QUICK_MOVES, overlay
 
 # Every test runs the launcher: six processes over DDS.
 pytestmark = pytest.mark.integration
@@ -39,7 +39,7 @@ def launcher(out: Path, *args: str, timeout: float = 900) -> subprocess.Complete
 @pytest.fixture(scope="module")
 def graph_run(tmp_path_factory) -> tuple[Path, Path, subprocess.CompletedProcess]:
     base = tmp_path_factory.mktemp("graph")
-    config = edited_config(base, QUICK_MOVES)
+    config = overlay(base, QUICK_MOVES)
     result = launcher(base / "run", "--experiment", "2", "--params-file", str(config), "--domain", str(DOMAIN))
     return base / "run", config, result
 
@@ -127,3 +127,12 @@ def test_a_one_line_parameter_file_of_a_stiffer_tissue_runs_the_graph(tmp_path) 
     assert summary["outcome"] == "timeout" and summary["sim_time_s"] == pytest.approx(0.4, abs=2e-3)
     assert summary["params_files"] == [str(one_line)] and summary["links_broken"] == 0
     assert "3 substeps of 0.333 ms" in (tmp_path / "run" / "logs" / "sim.log").read_text()
+
+
+def test_bad_parameter_stops_the_launcher_before_any_motion(tmp_path) -> None:
+    config = overlay(tmp_path, {"camera.rate_hz": -30.0})
+    result = launcher(tmp_path / "run", "--params-file", str(config), "--domain", str(DOMAIN + 1), timeout=60)
+    assert result.returncode == 2
+    assert "camera.rate_hz" in result.stderr and "-30.0" in result.stderr and "[0.1, 1000]" in result.stderr
+    assert str(config) in result.stderr
+    assert not (tmp_path / "run" / "bag").exists()

@@ -91,14 +91,11 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
     ``origin`` says where each value was set (a file, ``--set``); an error names it.
     """
     origin = origin or {}
-    checked = {}
     for name, value in values.items():
-        spec = SPECS_BY_NAME.get(name)
-        if spec is None:
+        if name not in SPECS_BY_NAME:
             raise ConfigError(name, value, "a known parameter name (see README, 'Parameters')", origin.get(name))
-        checked[name] = spec.validate(value, origin.get(name))
     try:
-        return CellParams.from_values(checked)
+        return CellParams.from_values(values)
     except ConfigError as error:
         raise ConfigError(error.name, error.value, error.allowed, origin.get(error.name, "the defaults")) from None
 

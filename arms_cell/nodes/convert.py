@@ -13,6 +13,7 @@ from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
+from arms_cell.sim.cutting import BreakEvent, CutEvent, DamageEvent
 
 WORLD_FRAME = "world"
 
@@ -127,3 +128,17 @@ def link_markers(stamp: Time, link_ends: np.ndarray, intact: np.ndarray) -> Mark
         marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in link_ends[mask].reshape(-1, 3)]
         array.markers.append(marker)
     return array
+
+
+def event_statuses(cuts: list[CutEvent], breaks: list[BreakEvent], damage: list[DamageEvent]) -> list[DiagnosticStatus]:
+    """One status per event of the tissue: a link cut (its passage, the knife tip), a link
+    broken (its tension) or a knife entry into a muscle (its passage)."""
+    statuses = [diagnostic_status("arms_cell/sim/cut", "link cut", {
+        "time_s": f"{e.time:.6f}", "link": e.link, "passage": e.passage,
+        "knife_x_m": e.knife_position[0], "knife_y_m": e.knife_position[1], "knife_z_m": e.knife_position[2]})
+        for e in cuts]
+    statuses += [diagnostic_status("arms_cell/sim/break", "link broken", {
+        "time_s": f"{e.time:.6f}", "link": e.link, "tension_n": e.tension}) for e in breaks]
+    statuses += [diagnostic_status("arms_cell/sim/damage", "knife entered a muscle", {
+        "time_s": f"{e.time:.6f}", "muscle": e.muscle, "passage": e.passage}) for e in damage]
+    return statuses

@@ -195,15 +195,7 @@ class SimNode(DrainingNode):
             return
         cuts, breaks, damage = (log[n:] for log, n in zip(logs, shown))
         self.events_shown = tuple(len(log) for log in logs)
-        statuses = [convert.diagnostic_status("arms_cell/sim/cut", "link cut", {
-            "time_s": f"{e.time:.6f}", "link": e.link, "passage": e.passage,
-            "knife_x_m": e.knife_position[0], "knife_y_m": e.knife_position[1], "knife_z_m": e.knife_position[2]})
-            for e in cuts]
-        statuses += [convert.diagnostic_status("arms_cell/sim/break", "link broken", {
-            "time_s": f"{e.time:.6f}", "link": e.link, "tension_n": e.tension}) for e in breaks]
-        statuses += [convert.diagnostic_status("arms_cell/sim/damage", "knife entered a muscle", {
-            "time_s": f"{e.time:.6f}", "muscle": e.muscle, "passage": e.passage}) for e in damage]
-        self.events_pub.publish(convert.diagnostic_array(stamp, statuses))
+        self.events_pub.publish(convert.diagnostic_array(stamp, convert.event_statuses(cuts, breaks, damage)))
 
     # -- safe stop, services ----------------------------------------------------------------
     def safe_stop(self) -> None:
