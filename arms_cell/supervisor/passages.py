@@ -22,6 +22,7 @@ from arms_cell.control.trajectory import R_INIT, PassageTrajectory, TrajectoryPo
 from arms_cell.errors import ArmsCellError
 from arms_cell.model.robot import ArmModel
 
+
 class Phase(str, Enum):
     WAIT = "wait"
     ACQUIRE = "acquire"
