@@ -149,6 +149,8 @@ def test_rules_between_parameters_name_the_parameter_and_the_layer() -> None:
         load_cell_params(assignments=["camera.min_points=50"])
     with pytest.raises(ConfigError, match="'pulling_controller.force_direction'.*non-zero"):
         load_cell_params(assignments=["pulling_controller.force_direction=[0, 0, 0]"])
+    with pytest.raises(ConfigError, match=r"'tissue.gravity' in --set = 9.0 .*= sim.gravity = 9.81 with tissue.backend"):
+        load_cell_params(assignments=["tissue.backend=pybullet", "tissue.gravity=9.0"])
 
 
 def test_typed_groups_validate_however_they_are_built() -> None:

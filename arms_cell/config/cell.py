@@ -44,6 +44,11 @@ class CellParams(ParamGroup):
     tissue: TissueParams = nested(TissueParams)
     recorder: RecorderParams = nested(RecorderParams)
 
+    def check(self) -> None:
+        if self.tissue.backend == "pybullet" and self.tissue.gravity != self.sim.gravity:
+            raise ConfigError("tissue.gravity", self.tissue.gravity,
+                              f"= sim.gravity = {self.sim.gravity} with tissue.backend pybullet (one world)")
+
     def arm(self, name: str) -> ArmParams:
         """The parameters of arm ``name`` ("cutting_arm" or "pulling_arm")."""
         if name not in ARM_NAMES:

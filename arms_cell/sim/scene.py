@@ -23,7 +23,6 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.config.cell import ARM_NAMES, CellParams
-from arms_cell.errors import ConfigError
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.model.arms import load_arm
 from arms_cell.model.robot import ArmModel
@@ -55,9 +54,6 @@ class Scene:
         self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         soft = tissue.backend == "pybullet"
         if soft:
-            if sim.gravity != tissue.gravity:
-                raise ConfigError("tissue.gravity", tissue.gravity,
-                                  f"= sim.gravity = {sim.gravity} with tissue.backend pybullet (one world)")
             self.client.resetSimulation(pybullet.RESET_USE_DEFORMABLE_WORLD)
         self.client.setGravity(0.0, 0.0, -sim.gravity)
         self.client.setTimeStep(self.dt)
