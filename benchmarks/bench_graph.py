@@ -1,7 +1,12 @@
 """Real-time factor of the node graph (six processes, lockstep, bag recording) next to the
-in-process runner's, on the same configuration and the same stretch of simulated time.
+in-process runner's, on the same configuration and the same stretch of simulated time, and
+where the time goes: for the in-process runner, per control period, the scene's step, each
+control law, the supervisor, the camera, the ground-truth error and the figures; for the
+graph, per process and per period, the wall time of its lean loop (arms_cell.nodes.base.LeanLoop)
+waiting for messages, taking them, computing, publishing and serving its services and
+timers, from the counters each node logs at exit.
 
-    python benchmarks/bench_graph.py [--sim-time 4] [--domain 90]
+    python benchmarks/bench_graph.py [--sim-time 4] [--domain 90] [--set NAME=VALUE ...] [--out DIR]
 
 Run after `make setup` in a shell opened with `. ./env.sh`.
 """
@@ -10,6 +15,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 import subprocess
 import tempfile
 import time
@@ -17,28 +24,90 @@ from pathlib import Path
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
+from arms_cell.launch import NODES
+from arms_cell.nodes.base import ACTIVITIES, COUNTERS_TAG
+
+
+def loop_counters(log: Path) -> dict[str, float] | None:
+    """The lean loop's counters a node logged at exit (None if it logged none)."""
+    lines = [line for line in log.read_text(errors="replace").splitlines() if COUNTERS_TAG in line]
+    if not lines:
+        return None
+    return {key: float(value) for key, value in re.findall(r"(\w+)=([\d.]+)", lines[-1].split(COUNTERS_TAG)[1])}
+
+
+def timed_parts(cell: InProcessCell) -> dict[str, float]:
+    """Wrap the parts of the in-process period in timers (their results untouched); the
+    seconds spent in each, filled in as the cell runs."""
+    spent: dict[str, float] = {}
+    parts = {"scene step": (cell.scene, "step"), "cutting law": (cell.cutting, "command"),
+             "pulling law": (cell.pulling, "command"), "supervisor": (cell.supervisor, "update"),
+             "camera": (cell.camera, "capture_links"), "ground-truth error": (cell.scene, "true_guide_error"),
+             "figures": (cell.figures, "add")}
+    for name, (owner, method) in parts.items():
+        spent[name] = 0.0
+
+        def timed(*args, _call=getattr(owner, method), _name=name, **kwargs):
+            start = time.perf_counter()
+            try:
+                return _call(*args, **kwargs)
+            finally:
+                spent[_name] += time.perf_counter() - start
+
+        setattr(owner, method, timed)
+    return spent
+
+
+def breakdown(run: Path, periods: int) -> list[str]:
+    """One line per node: ms per control period of each activity, wake-ups and messages per period."""
+    lines = [f"{'node':<20}" + "".join(f"{a:>9}" for a in ACTIVITIES) + f"{'busy':>9}{'wakes':>7}{'msgs':>6}"]
+    total = 0.0
+    for node in NODES:
+        counters = loop_counters(run / "logs" / f"{node}.log")
+        if counters is None:
+            lines.append(f"{node:<20} (no counters in its log)")
+            continue
+        ms = {a: 1e3 * counters[a] / periods for a in ACTIVITIES}
+        busy = sum(ms[a] for a in ACTIVITIES if a != "wait")
+        total += busy
+        lines.append(f"{node:<20}" + "".join(f"{ms[a]:9.3f}" for a in ACTIVITIES)
+                     + f"{busy:9.3f}{counters['wakes'] / periods:7.2f}{counters['messages'] / periods:6.1f}")
+    lines.append(f"busy, all nodes: {total:.3f} ms per period (the machine has {os.cpu_count()} cores)")
+    return lines
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run")
     parser.add_argument("--domain", type=int, default=90)
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter for both runs")
+    parser.add_argument("--out", type=Path, help="keep the graph's run here (default: a temporary directory)")
     args = parser.parse_args()
-    length = f"run.max_sim_time={args.sim_time}"
+    assignments = [f"run.max_sim_time={args.sim_time}", *args.set]
     with tempfile.TemporaryDirectory() as tmp:
-        cell = InProcessCell(load_cell_params(assignments=[length], experiment=2))
+        run = args.out or Path(tmp) / "run"
+        cell = InProcessCell(load_cell_params(assignments=assignments, experiment=2))
+        spent = timed_parts(cell)
         start = time.perf_counter()
         alone = cell.run()
         alone_wall = time.perf_counter() - start
-        subprocess.run(["cell", "--experiment", "2", "--out", f"{tmp}/run", "--set", length,
-                        "--domain", str(args.domain)], check=False, capture_output=True, text=True)
-        graph = json.loads((Path(tmp) / "run" / "summary.json").read_text())
-    print(f"simulated {alone['sim_time_s']:.2f} s of experiment 2 (1 kHz control)")
-    print(f"in-process runner:          x{alone['sim_time_s'] / alone_wall:.2f} real time")
-    stepping = graph["stepping_real_time_factor"]
-    print(f"node graph (6 processes, lockstep, bag): x{stepping:.2f} real time while stepping "
-          f"(x{graph['real_time_factor']:.2f} over the launcher's {graph['wall_time_s']:.1f} s with start-up and stop)")
-    print(f"graph / in-process: {stepping / (alone['sim_time_s'] / alone_wall):.2f}")
+        alone_factor, steps = alone["sim_time_s"] / alone_wall, cell.scene.step_index
+        sets = [arg for assignment in assignments for arg in ("--set", assignment)]
+        subprocess.run(["cell", "--experiment", "2", "--out", str(run), *sets, "--domain", str(args.domain)],
+                       check=False, capture_output=True, text=True)
+        graph = json.loads((run / "summary.json").read_text())
+        periods = int(round(graph["sim_time_s"] / cell.dt))
+        print(f"simulated {alone['sim_time_s']:.2f} s of experiment 2 (1 kHz control); load average "
+              f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+        print(f"in-process runner:          x{alone_factor:.2f} real time; ms per period: "
+              + ", ".join(f"{name} {1e3 * t / steps:.3f}" for name, t in spent.items())
+              + f", the rest {1e3 * (alone_wall - sum(spent.values())) / steps:.3f}")
+        stepping = graph["stepping_real_time_factor"]
+        print(f"node graph (6 processes, lockstep, bag): x{stepping:.2f} real time while stepping "
+              f"(x{graph['real_time_factor']:.2f} over the launcher's {graph['wall_time_s']:.1f} s with start-up and stop)")
+        print(f"graph / in-process: {stepping / alone_factor:.2f}")
+        print(f"graph: {1 / stepping:.3f} ms of wall time per 1 ms period; each node's lean loop (ms per period):")
+        print("\n".join(breakdown(run, periods)))
 
 
 if __name__ == "__main__":

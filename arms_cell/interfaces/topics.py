@@ -44,7 +44,8 @@ RUN_ENDED = "run ended"
 GUIDE_LINE = Topic("/vision/guide_line", "nav_msgs/msg/Path", "camera rate",
                    "the guide line seen (world frame, ordered along the cut); empty: none seen")
 CUTTING_COMMAND = Topic("/cutting_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
-                        "joint torques (effort, N m), stamped with the state they answer")
+                        "joint torques (effort, N m, in the arm's joint order; no names), stamped with the state "
+                        "they answer")
 PULLING_COMMAND = Topic("/pulling_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
                         "joint torques of the pulling arm, stamped likewise")
 DESIRED_PATH = Topic("/cutting_arm/desired_path", "nav_msgs/msg/Path", "per segment",

@@ -4,23 +4,31 @@ from __future__ import annotations
 
 import importlib
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import rclpy
+from rclpy.callback_groups import CallbackGroup
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, TimeoutException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
 from std_msgs.msg import Float64MultiArray
 
 from arms_cell.cell.timing import Decisions
 from arms_cell.config.cell import CellParams
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
-from arms_cell.interfaces.topics import SEGMENT, Topic
+from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
+from arms_cell.nodes.qos import qos_of
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
 
 
@@ -28,13 +36,6 @@ def message_class(msg_type: str) -> type:
     """``pkg/msg/Type`` -> the Python message class."""
     package, kind, name = msg_type.split("/")
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
-
-
-def publisher(node: Node, topic: Topic, qos) -> rclpy.publisher.Publisher:
-    """A publisher without rclpy's default QoS-event handlers: the cell's QoS is one profile,
-    and every handler is one more entity the executor walks through at every wake-up."""
-    return node.create_publisher(message_class(topic.msg_type), topic.name, qos,
-                                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
 @contextmanager
@@ -49,8 +50,8 @@ def ros_initialised(args: list[str] | None) -> Iterator[None]:
         rclpy.try_shutdown()
 
 
-def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None) -> None:
-    """Build the node and spin it until Ctrl-C or shutdown (demo_nodes_py's ``main()``).
+def run_node(name: str, factory: Callable[[], DrainingNode], args: list[str] | None = None) -> None:
+    """Build the node and spin its lean loop until Ctrl-C or shutdown (demo_nodes_py's ``main()``).
 
     A bad configuration exits 2 with the message on stderr; a node that raises
     ``SystemExit(code)`` exits with that code.
@@ -60,7 +61,7 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         with ros_initialised(args):
             node = factory()
             try:
-                rclpy.spin(node)
+                node.spin()
             except RuntimeError:
                 if rclpy.ok():  # a real failure, not a publish racing the shutdown (rcl's context error)
                     raise
@@ -79,44 +80,197 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
     sys.exit(code)
 
 
-class DrainingNode(Node):
-    """A node whose subscriptions, once one message wakes it, take every other message already
-    waiting on any of them before acting: one executor round per burst instead of one per
-    message (rclpy's executor costs far more per round than a take).
+#: Wall-clock seconds between two rounds of the executor (services, parameters, timers) in
+#: the lean loop; also its longest wait for a lockstep message.
+SERVE_PERIOD = 0.05
 
-    Subclasses subscribe with :meth:`subscribe` (the handler only stores the message) and
-    act in :meth:`process`, called once after each burst.
+
+class LeanGroup(CallbackGroup):
+    """The callback group of the lean loop's subscriptions: the executor never waits on them
+    or runs them (the loop takes their messages itself)."""
+
+    def can_execute(self, entity: Any) -> bool:
+        return False
+
+    def beginning_execution(self, entity: Any) -> bool:
+        return False
+
+    def ending_execution(self, entity: Any) -> None:
+        pass
+
+
+#: What the lean loop's wall time goes to (the keys of LoopCounters.seconds).
+ACTIVITIES = ("wait", "take", "compute", "publish", "serve")
+
+
+@dataclass
+class LoopCounters:
+    """Wall time the lean loop spent per activity, counted from the first message taken; a
+    wait counts only when a message ended it (idle waits are not the lockstep's)."""
+
+    wakes: int = 0
+    messages: int = 0
+    seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(ACTIVITIES, 0.0))
+
+    def add(self, messages: int, wait: float, take: float, compute: float) -> None:
+        """One wake-up: messages taken, and the seconds of each activity but publishing."""
+        self.wakes += 1
+        self.messages += messages
+        for activity, spent in (("wait", wait), ("take", take), ("compute", compute)):
+            self.seconds[activity] += spent
+
+    def line(self) -> str:
+        """The log line benchmarks/bench_graph.py reads."""
+        return (f"{COUNTERS_TAG} wakes={self.wakes} messages={self.messages} "
+                + " ".join(f"{activity}={spent:.6f}" for activity, spent in self.seconds.items()))
+
+
+COUNTERS_TAG = "lean loop seconds:"
+
+
+class LeanLoop:
+    """A node's hot path: a wait set of only its input subscriptions; each wake-up takes every
+    message waiting on any of them (handlers store them), then calls ``process`` once. The
+    executor serves the node's other entities (services, parameters, timers) every
+    SERVE_PERIOD, not at every wake-up: rclpy's executor rebuilds its wait set of every entity
+    per round, which costs far more than a take (the pattern of rclpy's wait_for_message).
+    """
+
+    def __init__(self, node: Node, batch: float = 0.0) -> None:
+        """``batch``: seconds to let messages gather after each wake-up (for a node off the
+        lockstep's critical path: fewer, larger bursts)."""
+        self.node, self.batch = node, batch
+        self.group = LeanGroup()
+        # The node's time source (use_sim_time) is an input too, the first: the node's clock is
+        # then current for the messages taken with a /clock message (the recorder stamps some).
+        self.inputs: list[tuple[Subscription, Callable[[Any], None]]] = [
+            (subscription, subscription.callback) for subscription in node.subscriptions
+            if subscription.topic_name == CLOCK.name]
+        self.counters = LoopCounters()
+        self._wait_set: Any = None
+        self.executor = SingleThreadedExecutor(context=node.context)
+        self.executor.add_node(node)
+
+    def subscribe(self, msg_type: type, topic: str, store: Callable[[Any], None], qos: QoSProfile,
+                  raw: bool = False) -> Subscription:
+        """An input: ``store`` gets each message (the CDR bytes if ``raw``)."""
+        subscription = self.node.create_subscription(
+            msg_type, topic, store, qos, callback_group=self.group, raw=raw,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        self.inputs.append((subscription, store))
+        return subscription
+
+    def publisher(self, topic: Topic, qos: QoSProfile) -> Publisher:
+        """A publisher whose publish time is counted, without rclpy's default QoS-event handlers
+        (every handler is one more entity the executor walks through)."""
+        pub = self.node.create_publisher(message_class(topic.msg_type), topic.name, qos,
+                                         event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        publish, counters = pub.publish, self.counters
+
+        def timed(msg: Any) -> None:
+            start = time.perf_counter()
+            publish(msg)
+            counters.seconds["publish"] += time.perf_counter() - start
+
+        pub.publish = timed
+        return pub
+
+    def take(self, inputs: list[tuple[Subscription, Callable[[Any], None]]]) -> int:
+        """Take every message waiting on these inputs, each queue until it is empty; the count."""
+        count = 0
+        for subscription, store in inputs:
+            handle, msg_type, raw = subscription.handle, subscription.msg_type, subscription.raw
+            with handle:
+                while (message := handle.take_message(msg_type, raw)) is not None:
+                    store(message[0])
+                    count += 1
+        return count
+
+    def take_all(self) -> int:
+        """Take every message waiting on any input; the count."""
+        return self.take(self.inputs)
+
+    def wait(self, timeout: float) -> list[tuple[Subscription, Callable[[Any], None]]]:
+        """Wait up to ``timeout`` s for a message on any input; the inputs with messages."""
+        if self._wait_set is None:  # sized once every input exists
+            self._wait_set = _rclpy.WaitSet(len(self.inputs), 0, 0, 0, 0, 0, self.node.context.handle)
+        wait_set = self._wait_set
+        wait_set.clear_entities()
+        for subscription, _ in self.inputs:
+            wait_set.add_subscription(subscription.handle)
+        wait_set.wait(int(timeout * 1e9))
+        ready = wait_set.get_ready_entities("subscription")
+        return [entry for entry in self.inputs if entry[0].handle.pointer in ready] if ready else []
+
+    def serve(self) -> None:
+        """Run every callback of the node's other entities that is ready now."""
+        while True:
+            try:
+                handler, _, _ = self.executor.wait_for_ready_callbacks(timeout_sec=0.0)
+            except TimeoutException:
+                return
+            handler()
+            handler.result()  # raises the callback's exception, if any
+
+    def spin(self, process: Callable[[], None], stop: Callable[[], bool] = lambda: False) -> None:
+        """Wait, take, process; serve between periods; until shutdown or ``stop()``."""
+        counters, clock = self.counters, time.perf_counter
+        next_serve, counting = clock(), False
+        while self.node.context.ok() and not stop():
+            start = clock()
+            ready = self.wait(max(0.0, min(SERVE_PERIOD, next_serve - start)))
+            took = clock()
+            taken = self.take(ready) if ready else 0
+            if taken:
+                stored = clock()
+                if not counting:  # the counts start at the first burst (not the wait for it)
+                    counting, start = True, took
+                    counters.__init__()
+                published = counters.seconds["publish"]
+                process()
+                computed = clock() - stored - (counters.seconds["publish"] - published)
+                counters.add(taken, took - start, stored - took, computed)
+                if self.batch:
+                    time.sleep(self.batch)
+            if clock() >= next_serve:
+                served = clock()
+                self.serve()
+                next_serve = clock() + SERVE_PERIOD
+                if counting:
+                    counters.seconds["serve"] += next_serve - SERVE_PERIOD - served
+
+
+class DrainingNode(Node):
+    """A node of the lockstep: its inputs are taken by a :class:`LeanLoop`, every message
+    waiting at a wake-up before it acts.
+
+    Subclasses subscribe with :meth:`subscribe` (the handler only stores the message), publish
+    through :meth:`publisher` and act in :meth:`process`, called once after each burst.
     """
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._drained: list[tuple[Any, Callable[[Any], None]]] = []
+        self.loop = LeanLoop(self)
 
-    def subscribe(self, msg_type: type, topic: str, store: Callable[[Any], None], qos) -> None:
-        subscription = self.create_subscription(
-            msg_type, topic, lambda msg: self._wake(store, msg), qos,
-            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
-        self._drained.append((subscription, store))
+    def subscribe(self, msg_type: type, topic: str, store: Callable[[Any], None]) -> None:
+        self.loop.subscribe(msg_type, topic, store, qos_of(topic))
 
-    def _wake(self, store: Callable[[Any], None], msg: Any) -> None:
-        store(msg)
-        taken = True
-        while taken:
-            taken = False
-            for subscription, handler in self._drained:
-                with subscription.handle:
-                    message = subscription.handle.take_message(subscription.msg_type, subscription.raw)
-                if message is not None:
-                    handler(message[0])
-                    taken = True
-        self.process()
+    def publisher(self, topic: Topic) -> Publisher:
+        return self.loop.publisher(topic, qos_of(topic.name))
+
+    def spin(self) -> None:
+        """The lean loop until shutdown; its counters go to the log at the end."""
+        try:
+            self.loop.spin(self.process)
+        finally:
+            self.get_logger().info(self.loop.counters.line())
 
     def process(self) -> None:
         """Act on what has arrived."""
         raise NotImplementedError
 
 
-def follow_supervisor(node: DrainingNode, params: CellParams, qos) -> Decisions:
+def follow_supervisor(node: DrainingNode, params: CellParams) -> Decisions:
     """The supervisor's decisions as they arrive on /supervisor/segment, starting from the
     initial hold of the knife at its configured posture (what the supervisor starts from)."""
     knife = load_arm(params.cutting_arm)
@@ -130,5 +284,5 @@ def follow_supervisor(node: DrainingNode, params: CellParams, qos) -> Decisions:
         except ArmsCellError as exc:
             node.get_logger().warning(f"ignored supervisor segment: {exc}", throttle_duration_sec=1.0)
 
-    node.subscribe(Float64MultiArray, SEGMENT.name, store, qos)
+    node.subscribe(Float64MultiArray, SEGMENT.name, store)
     return decisions

@@ -18,9 +18,8 @@ from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
-from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
+from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.supervisor.segment_codec import SupervisorTick
 
 TRACKING_ERROR_PERIOD = 0.01  # s of sim time between tracking errors (100 Hz)
@@ -40,9 +39,9 @@ class ArmControllerNode(DrainingNode):
         self.next_step = 0
         command_topic = topics.CUTTING_COMMAND if arm == "cutting_arm" else topics.PULLING_COMMAND
         joints_topic = topics.CUTTING_JOINTS if arm == "cutting_arm" else topics.PULLING_JOINTS
-        self.command_pub = publisher(self, command_topic, LOCKSTEP_QOS)
-        self.subscribe(JointState, joints_topic.name, self.on_state, LOCKSTEP_QOS)
-        self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
+        self.command_pub = self.publisher(command_topic)
+        self.subscribe(JointState, joints_topic.name, self.on_state)
+        self.decisions = follow_supervisor(self, self.params)
 
     def on_state(self, msg: JointState) -> None:
         self.states.add(step_of_stamp(msg.header.stamp, self.dt), msg)
@@ -55,7 +54,7 @@ class ArmControllerNode(DrainingNode):
             msg = self.states.get(k)
             q, v = np.array(msg.position), np.array(msg.velocity)
             torque = self.control(k, q, v, self.decisions.used_at(k))
-            self.command_pub.publish(convert.joint_state(msg.header.stamp, list(msg.name), effort=torque))
+            self.command_pub.publish(convert.joint_state(msg.header.stamp, [], effort=torque))
             self.next_step += 1
 
     def inputs_ready(self, step: int) -> bool:
@@ -70,11 +69,11 @@ class CuttingControllerNode(ArmControllerNode):
         super().__init__("cutting_controller", "cutting_arm")
         self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest, self.dt)
         self.lines = GuideLineInbox(camera_schedule(self.params))
-        self.error_pub = publisher(self, topics.TRACKING_ERROR, LOCKSTEP_QOS)
-        self.path_pub = publisher(self, topics.DESIRED_PATH, LOCKSTEP_QOS)
+        self.error_pub = self.publisher(topics.TRACKING_ERROR)
+        self.path_pub = self.publisher(topics.DESIRED_PATH)
         self.shown_segment: tuple | None = None
         self.error_every = max(1, int(round(TRACKING_ERROR_PERIOD / self.dt)))
-        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line, LOCKSTEP_QOS)
+        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
     def on_guide_line(self, msg: Path) -> None:
         step = step_of_stamp(msg.header.stamp, self.dt)
@@ -106,7 +105,7 @@ class PullingControllerNode(ArmControllerNode):
         super().__init__("pulling_controller", "pulling_arm")
         self.task = PullingArmTask(self.model, self.params.pulling_controller, self.q_rest)
         self.wrenches: StepHistory[np.ndarray] = StepHistory()
-        self.subscribe(WrenchStamped, topics.WRENCH.name, self.on_wrench, LOCKSTEP_QOS)
+        self.subscribe(WrenchStamped, topics.WRENCH.name, self.on_wrench)
 
     def on_wrench(self, msg: WrenchStamped) -> None:
         self.wrenches.add(step_of_stamp(msg.header.stamp, self.dt), convert.wrench_of(msg))

@@ -9,15 +9,16 @@ from rclpy.node import Node
 from std_srvs.srv import SetBool
 
 from arms_cell.interfaces import topics
-from arms_cell.nodes.qos import LOCKSTEP_QOS
+from arms_cell.nodes.qos import qos_of
 
 
 class Monitor(Node):
     def __init__(self, progress: Any) -> None:
         super().__init__("cell_launcher")
         self.progress = progress
-        self.create_subscription(DiagnosticArray, topics.SUPERVISOR_STATE.name, self.on_supervisor, LOCKSTEP_QOS)
-        self.create_subscription(DiagnosticArray, topics.SIM_STATUS.name, self.on_sim, LOCKSTEP_QOS)
+        self.create_subscription(DiagnosticArray, topics.SUPERVISOR_STATE.name, self.on_supervisor,
+                                 qos_of(topics.SUPERVISOR_STATE.name))
+        self.create_subscription(DiagnosticArray, topics.SIM_STATUS.name, self.on_sim, qos_of(topics.SIM_STATUS.name))
         self.pause = self.create_client(SetBool, topics.PAUSE_SERVICE)
 
     @staticmethod

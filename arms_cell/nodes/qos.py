@@ -1,18 +1,38 @@
-"""QoS of the cell's topics: reliable, transient-local, deep queues (a lockstep run never drops).
+"""QoS of the cell's topics: reliable and deep everywhere (a lockstep run never drops a
+message, and the recorder gets every one); transient-local only where the lockstep needs it.
 
-Transient-local because discovery is not instantaneous: with a dozen processes starting on
-two cores, the supervisor could answer the first state before its publisher had matched the
-controllers, and a volatile tick 0 was then lost to them for good (the run stalled at step 2,
-seen in about one two-cell run in three). A late-matched reader now gets the writer's history.
+The lockstep topics are transient-local because discovery is not instantaneous: with a dozen
+processes starting on two cores, the supervisor could answer the first state before its
+publisher had matched the controllers, and a volatile tick 0 was then lost to them for good
+(the run stalled at step 2, seen in about one two-cell run in three). A late-matched reader
+of them gets the writer's history. The other topics (clock, poses, markers, status, events,
+desired path, tracking error, supervisor state) are volatile: nothing waits on them, and a
+viewer joining late (``ros2 topic echo`` matches the publisher's durability) sees the
+present, not a replay of the last thousand messages. The sim starts time only once its
+publishers have matched every subscriber known to the graph, the recorder's included.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from arms_cell.interfaces import topics
+
 LOCKSTEP_DEPTH = 1000
 
-LOCKSTEP_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=LOCKSTEP_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
+#: The topics a node waits on before it answers a state.
+LOCKSTEP_TOPICS = frozenset(t.name for t in (
+    topics.CUTTING_JOINTS, topics.PULLING_JOINTS, topics.WRENCH, topics.GROUND_TRUTH, topics.LINK_NODES,
+    topics.GUIDE_LINE, topics.CUTTING_COMMAND, topics.PULLING_COMMAND, topics.SEGMENT))
+
+
+
+
+def qos_of(topic: str, depth: int = LOCKSTEP_DEPTH) -> QoSProfile:
+    """The QoS every node of the cell uses on ``topic`` (the recorder with its own depth):
+    transient-local for the lockstep topics, volatile for the others."""
+    durability = DurabilityPolicy.TRANSIENT_LOCAL if topic in LOCKSTEP_TOPICS else DurabilityPolicy.VOLATILE
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=durability)
+
+
+#: The QoS of the lockstep topics.
+LOCKSTEP_QOS = qos_of(topics.CUTTING_JOINTS.name)

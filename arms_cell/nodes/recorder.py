@@ -1,9 +1,13 @@
 """The recorder node: every message of the cell's topics into one rosbag2 bag (MCAP storage).
 
-Each topic is subscribed with ``raw=True`` (the callback gets the CDR bytes rosbag2 stores; no
-deserialization), reliable, transient-local (the history of a publisher matched late is not
-lost), keep-last ``recorder.qos_depth`` (deep, so messages queue
-in DDS rather than being dropped while the writer is finishing a chunk).
+Each topic is subscribed with ``raw=True`` (the CDR bytes rosbag2 stores; no
+deserialization), with the durability its publishers offer (:func:`arms_cell.nodes.qos.qos_of`:
+on the transient-local lockstep topics the history of a publisher matched late is not lost),
+reliable, keep-last ``recorder.qos_depth`` (deep, so messages queue in DDS rather than being
+dropped while the writer is finishing a chunk). A :class:`~arms_cell.nodes.base.LeanLoop`
+takes every queued message of every topic at each wake-up, at most every BATCH_S, and serves
+the stop service and the clock between wake-ups, so the recorder costs a take per message,
+not an executor round, and wakes about 200 times a second rather than at every message.
 
 Time axis (the bag's log time, nanoseconds): for messages whose first field is a
 ``std_msgs/Header`` or a ``builtin_interfaces/Time`` (the stamped topics, and ``/clock``), the
@@ -35,10 +39,8 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor, TimeoutException
 from rclpy.logging import get_logger
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
@@ -47,18 +49,14 @@ from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import TOPIC_TYPES
-from arms_cell.nodes.base import message_class
+from arms_cell.nodes.base import LeanLoop, message_class
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_QOS
+from arms_cell.nodes.qos import LOCKSTEP_DEPTH, qos_of
 
 NODE_NAME = "recorder"
 STOP_SERVICE = "/recorder/stop"
 READY_FILE = ".ready"
-#: The QoS stored as each topic's offered profile: the one every publisher of the cell uses.
-OFFERED_QOS = {"history": LOCKSTEP_QOS.history, "depth": LOCKSTEP_QOS.depth,
-               "reliability": LOCKSTEP_QOS.reliability, "durability": LOCKSTEP_QOS.durability}
-POLL_S = 0.1  # how often the spin loop looks at the stop flag (signals are seen between waits)
-BURST = 100  # messages taken per callback beyond the one the executor took
+BATCH_S = 0.005  # messages gather this long between takes: fewer wake-ups, off the lockstep's path
 DRAIN_QUIET_S = 0.2  # after a signal: the queues count as empty after this long without data
 DRAIN_MAX_S = 5.0  # and the drain ends after this long in any case (ros2 launch escalates at 5 s)
 
@@ -89,17 +87,14 @@ class Recorder(Node):
                 custom[PARAMS_KEY] = Path(params.params_file).read_text()
             except OSError as exc:
                 raise ConfigError("recorder.params_file", params.params_file, f"a readable file ({exc})")
+        self.loop = LeanLoop(self, batch=BATCH_S)
         self._writer = BagWriter(self.directory, compression=params.compression, chunk_size=params.chunk_size,
                                  flush_period_s=params.flush_period, custom_data=custom)
         (self.directory / READY_FILE).unlink(missing_ok=True)  # from an aborted start
         try:
-            for name in topics:
-                self._writer.add_topic(name, TOPIC_TYPES[name], OFFERED_QOS)
-            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=params.qos_depth,
-                             reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
             for name, cls in classes.items():
-                self._subscribe(name, cls, qos)
+                self._writer.add_topic(name, TOPIC_TYPES[name], offered_qos(name))
+                self._subscribe(name, cls, params.qos_depth)
             self.create_service(Trigger, STOP_SERVICE, self._on_stop)
         except BaseException:
             self._writer.close()
@@ -107,9 +102,8 @@ class Recorder(Node):
         self.get_logger().info(f"recorder ready: {len(topics)} topics into {self.directory}")
         (self.directory / READY_FILE).touch()
 
-    def _subscribe(self, topic: str, cls: Any, qos: QoSProfile) -> None:
-        """Subscribe raw; each callback writes its message, then takes and writes up to BURST
-        more that are already queued, without a trip through the executor for each."""
+    def _subscribe(self, topic: str, cls: Any, depth: int) -> None:
+        """Subscribe raw in the lean loop: each message taken is written at once."""
         write, now = self._writer.write, self.get_clock().now
         stamped = _leads_with_time(cls)
 
@@ -121,17 +115,7 @@ class Recorder(Node):
             else:
                 write(topic, data, now().nanoseconds)
 
-        def record(data: bytes) -> None:
-            write_one(data)
-            handle = subscription.handle
-            with handle:
-                for _ in range(BURST):
-                    taken = handle.take_message(cls, True)
-                    if taken is None:
-                        return
-                    write_one(taken[0])
-
-        subscription = self.create_subscription(cls, topic, record, qos, raw=True)
+        self.loop.subscribe(cls, topic, write_one, qos_of(topic, depth), raw=True)
 
     def _on_stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.message = self.close()
@@ -139,16 +123,11 @@ class Recorder(Node):
         self._stop.set()
         return response
 
-    def drain(self, executor: SingleThreadedExecutor) -> None:
+    def drain(self) -> None:
         """Record the messages still queued: until quiet for DRAIN_QUIET_S, at most DRAIN_MAX_S."""
         deadline = time.monotonic() + DRAIN_MAX_S
-        while not self._writer.closed and time.monotonic() < deadline:
-            try:
-                handler, _, _ = executor.wait_for_ready_callbacks(timeout_sec=DRAIN_QUIET_S)
-            except TimeoutException:
-                return
-            handler()
-            handler.result()  # raises the callback's exception, if any
+        while not self._writer.closed and time.monotonic() < deadline and self.loop.wait(DRAIN_QUIET_S):
+            self.loop.take_all()
 
     def close(self) -> str:
         """Close the bag (once) and log what it holds; returns the summary line."""
@@ -160,6 +139,12 @@ class Recorder(Node):
                              f"{per_topic}")
             self.get_logger().info(f"recorder stopped: {self._summary}")
         return self._summary
+
+
+def offered_qos(topic: str) -> dict[str, Any]:
+    """The QoS stored as ``topic``'s offered profile: the one every publisher of the cell uses."""
+    qos = qos_of(topic, LOCKSTEP_DEPTH)
+    return {"history": qos.history, "depth": qos.depth, "reliability": qos.reliability, "durability": qos.durability}
 
 
 def _leads_with_time(cls: Any) -> bool:
@@ -177,11 +162,11 @@ def main(args: list[str] | None = None) -> int:
     recorder: Recorder | None = None
     try:
         recorder = Recorder(stop)
-        with SingleThreadedExecutor() as executor:
-            executor.add_node(recorder)
-            while not stop.is_set():
-                executor.spin_once(timeout_sec=POLL_S)
-            recorder.drain(executor)
+        try:
+            recorder.loop.spin(lambda: None, stop.is_set)
+            recorder.drain()
+        finally:
+            recorder.get_logger().info(recorder.loop.counters.line())
         recorder.close()
         return ExitCode.OK
     except (ArmsCellError, OSError) as error:  # a bad parameter, an unusable bag directory

@@ -30,9 +30,8 @@ from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
-from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
+from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.sim.scene import Scene
 
 #: Which node sends each arm's commands, and on which topic.
@@ -50,7 +49,7 @@ class SimNode(DrainingNode):
         self.dt = self.scene.dt
         self.schedule = camera_schedule(self.params)
         self.names = {arm: self.scene.models[arm].joint_names for arm in ARM_NAMES}
-        pub = lambda topic: publisher(self, topic, LOCKSTEP_QOS)  # noqa: E731
+        pub = self.publisher
         self.clock_pub = pub(topics.CLOCK)
         self.joint_pubs = {"cutting_arm": pub(topics.CUTTING_JOINTS), "pulling_arm": pub(topics.PULLING_JOINTS)}
         self.pose_pubs = {"cutting_arm": pub(topics.KNIFE_POSE), "pulling_arm": pub(topics.GRIPPER_POSE)}
@@ -61,8 +60,8 @@ class SimNode(DrainingNode):
         self.marker_pub = pub(topics.LINK_MARKERS)
         self.status_pub = pub(topics.SIM_STATUS)
         for arm, (_, topic) in COMMAND_SOURCES.items():
-            self.subscribe(JointState, topic.name, lambda msg, a=arm: self.on_command(a, msg), LOCKSTEP_QOS)
-        self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
+            self.subscribe(JointState, topic.name, lambda msg, a=arm: self.on_command(a, msg))
+        self.decisions = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
         self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in ARM_NAMES})
@@ -162,24 +161,26 @@ class SimNode(DrainingNode):
         self.scene.close()
 
     def publish_state(self) -> None:
+        """The state of the current step: first what the controllers wait on (joint states,
+        wrench), then the ground truth (the supervisor's, two periods ahead of its use), then
+        what only viewers and the recorder read."""
         scene, k = self.scene, self.scene.step_index
         stamp = convert.stamp_of_step(k, self.dt)
-        if k % self.clock_every == 0:
-            self.clock_pub.publish(ClockMsg(clock=stamp))
-        show = k >= self.next_pose_step
-        if show:
-            self.next_pose_step = k + self.pose_every
-        for arm in ARM_NAMES:
-            reading = scene.reading(arm)
+        readings = {arm: scene.reading(arm) for arm in ARM_NAMES}
+        for arm, reading in readings.items():
             self.joint_pubs[arm].publish(
                 convert.joint_state(stamp, self.names[arm], reading.q, reading.v, scene.applied_torque[arm]))
-            if show:
-                self.pose_pubs[arm].publish(convert.pose_stamped(stamp, reading.tool_rotation, reading.tool_position))
         self.wrench_pub.publish(convert.wrench_stamped(stamp, scene.wrench))
         self.truth_pub.publish(convert.float_array(scene.ground_truth().encode(), LAYOUT_LABEL))
-        self.publish_events(stamp)
         if self.schedule.due(k):
             self.nodes_pub.publish(convert.point_cloud(stamp, scene.tissue.intact_link_nodes()))
+        if k % self.clock_every == 0:
+            self.clock_pub.publish(ClockMsg(clock=stamp))
+        if k >= self.next_pose_step:
+            self.next_pose_step = k + self.pose_every
+            for arm, reading in readings.items():
+                self.pose_pubs[arm].publish(convert.pose_stamped(stamp, reading.tool_rotation, reading.tool_position))
+        self.publish_events(stamp)
         if k >= self.next_marker_step:
             self.next_marker_step = k + self.marker_every
             self.marker_pub.publish(convert.link_markers(stamp, scene.tissue.link_endpoints(), scene.tissue.intact))

@@ -17,9 +17,8 @@ from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
-from arms_cell.nodes.base import DrainingNode, publisher, run_node
+from arms_cell.nodes.base import DrainingNode, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.supervisor.passages import Phase, Supervisor, knife_reach
 from arms_cell.supervisor.segment_codec import LAYOUT_LABEL, encode_decision
 
@@ -41,10 +40,10 @@ class SupervisorNode(DrainingNode):
         self.reported: tuple | None = None
         self.logged: tuple | None = None
         self.next_report = 0.0
-        self.segment_pub = publisher(self, topics.SEGMENT, LOCKSTEP_QOS)
-        self.state_pub = publisher(self, topics.SUPERVISOR_STATE, LOCKSTEP_QOS)
-        self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth, LOCKSTEP_QOS)
-        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line, LOCKSTEP_QOS)
+        self.segment_pub = self.publisher(topics.SEGMENT)
+        self.state_pub = self.publisher(topics.SUPERVISOR_STATE)
+        self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth)
+        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
     def on_truth(self, msg: Float64MultiArray) -> None:
         truth = GroundTruth.decode(msg.data)

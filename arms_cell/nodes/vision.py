@@ -16,9 +16,8 @@ from arms_cell.cell.timing import StepHistory
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
-from arms_cell.nodes.base import DrainingNode, follow_supervisor, publisher, run_node
+from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.vision.camera import Camera
 
 
@@ -30,9 +29,9 @@ class VisionNode(DrainingNode):
         self.camera = Camera(self.params.camera)
         self.snapshots: StepHistory[np.ndarray] = StepHistory(keep=64)
         self.pending: list[int] = []
-        self.line_pub = publisher(self, topics.GUIDE_LINE, LOCKSTEP_QOS)
-        self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes, LOCKSTEP_QOS)
-        self.decisions = follow_supervisor(self, self.params, LOCKSTEP_QOS)
+        self.line_pub = self.publisher(topics.GUIDE_LINE)
+        self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
+        self.decisions = follow_supervisor(self, self.params)
 
     def on_nodes(self, msg: PointCloud2) -> None:
         step = step_of_stamp(msg.header.stamp, self.dt)
