@@ -4,7 +4,9 @@ where the time goes: for the in-process runner, per control period, the scene's 
 control law, the supervisor, the camera, the ground-truth error and the figures; for the
 graph, per process and per period, the wall time of its lean loop (arms_cell.nodes.base.LeanLoop)
 waiting for messages, taking them, computing, publishing and serving its services and
-timers, from the counters each node logs at exit.
+timers, their sum (busy), and the CPU time of the whole process with its DDS threads, from
+the counters each node logs at exit. Busy above CPU is time the process was ready but
+preempted (two cores, six processes and whatever else runs).
 
     python benchmarks/bench_graph.py [--sim-time 4] [--domain 90] [--set NAME=VALUE ...] [--out DIR]
 
@@ -59,9 +61,9 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
 
 
 def breakdown(run: Path, periods: int) -> list[str]:
-    """One line per node: ms per control period of each activity, wake-ups and messages per period."""
-    lines = [f"{'node':<20}" + "".join(f"{a:>9}" for a in ACTIVITIES) + f"{'busy':>9}{'wakes':>7}{'msgs':>6}"]
-    total = 0.0
+    """One line per node: ms per control period of each activity, busy, CPU, wake-ups and messages."""
+    lines = [f"{'node':<20}" + "".join(f"{a:>9}" for a in ACTIVITIES) + f"{'busy':>9}{'cpu':>9}{'wakes':>7}{'msgs':>6}"]
+    total = cpu = 0.0
     for node in NODES:
         counters = loop_counters(run / "logs" / f"{node}.log")
         if counters is None:
@@ -69,10 +71,12 @@ def breakdown(run: Path, periods: int) -> list[str]:
             continue
         ms = {a: 1e3 * counters[a] / periods for a in ACTIVITIES}
         busy = sum(ms[a] for a in ACTIVITIES if a != "wait")
-        total += busy
-        lines.append(f"{node:<20}" + "".join(f"{ms[a]:9.3f}" for a in ACTIVITIES)
-                     + f"{busy:9.3f}{counters['wakes'] / periods:7.2f}{counters['messages'] / periods:6.1f}")
-    lines.append(f"busy, all nodes: {total:.3f} ms per period (the machine has {os.cpu_count()} cores)")
+        node_cpu = 1e3 * counters["cpu"] / periods
+        total, cpu = total + busy, cpu + node_cpu
+        lines.append(f"{node:<20}" + "".join(f"{ms[a]:9.3f}" for a in ACTIVITIES) + f"{busy:9.3f}{node_cpu:9.3f}"
+                     + f"{counters['wakes'] / periods:7.2f}{counters['messages'] / periods:6.1f}")
+    lines.append(f"all nodes: busy {total:.3f} ms (wall, preemption included), CPU {cpu:.3f} ms per period "
+                 f"(the machine has {os.cpu_count()} cores)")
     return lines
 
 

@@ -105,12 +105,14 @@ ACTIVITIES = ("wait", "take", "compute", "publish", "serve")
 
 @dataclass
 class LoopCounters:
-    """Wall time the lean loop spent per activity, counted from the first message taken; a
-    wait counts only when a message ended it (idle waits are not the lockstep's)."""
+    """Wall time the lean loop spent per activity, counted from the first message taken (a
+    wait counts only when a message ended it: idle waits are not the lockstep's), and the CPU
+    time of the whole process since then (its DDS threads too)."""
 
     wakes: int = 0
     messages: int = 0
     seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(ACTIVITIES, 0.0))
+    cpu_start: float = field(default_factory=time.process_time)  # CPU of the whole process, DDS threads too
 
     def add(self, messages: int, wait: float, take: float, compute: float) -> None:
         """One wake-up: messages taken, and the seconds of each activity but publishing."""
@@ -122,7 +124,8 @@ class LoopCounters:
     def line(self) -> str:
         """The log line benchmarks/bench_graph.py reads."""
         return (f"{COUNTERS_TAG} wakes={self.wakes} messages={self.messages} "
-                + " ".join(f"{activity}={spent:.6f}" for activity, spent in self.seconds.items()))
+                + " ".join(f"{activity}={spent:.6f}" for activity, spent in self.seconds.items())
+                + f" cpu={time.process_time() - self.cpu_start:.6f}")
 
 
 COUNTERS_TAG = "lean loop seconds:"
@@ -232,12 +235,13 @@ class LeanLoop:
                 counters.add(taken, took - start, stored - took, computed)
                 if self.batch:
                     time.sleep(self.batch)
-            if clock() >= next_serve:
-                served = clock()
+            served = clock()
+            if served >= next_serve:
                 self.serve()
-                next_serve = clock() + SERVE_PERIOD
+                now = clock()
+                next_serve = now + SERVE_PERIOD
                 if counting:
-                    counters.seconds["serve"] += next_serve - SERVE_PERIOD - served
+                    counters.seconds["serve"] += now - served
 
 
 class DrainingNode(Node):
