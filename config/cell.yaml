@@ -90,12 +90,16 @@
       kd_orientation: 40.0
       # eqs. (18)-(19) on (experiment 2) or off (experiment 1) (bool)
       online_correction: true
-      # low-pass filter of Delta y, s (number in [0, 10])
-      correction_time_constant: 0.02
+      # Delta y is predicted from the camera lines of this last time window (least-squares quadratic in time), s (number in [0, 10])
+      correction_window: 0.2
+      # Delta y is predicted at most this long past the newest image, then held (0: the fit's value at the newest image, no feed-forward), s (number in [0, 1])
+      correction_horizon: 0.0
       # bound on |Delta y|, m (number in [0, 0.5])
       max_correction: 0.05
-      # Delta y is measured this far ahead of the knife in x, m (number in [0, 0.2])
+      # Delta y is measured this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])
       correction_lookahead: 0.02
+      # Delta y uses only guide-line points within this height of the knife's set point, m (number in [0, 0.1])
+      correction_level_band: 0.005
     pulling_controller:
       # null-space damping of the secondary task Z, 1/s (number in [0, 1000])
       null_damping: 10.0
@@ -121,8 +125,8 @@
       rotation_damping: 20.0
       # M for orientation, kg m^2 (number in [0.0001, 1000])
       rotation_inertia: 0.2
-      # travel along the pull before the stop spring, m (number in [0, 1])
-      max_travel: 0.12
+      # safety travel limit along the pull before the stop spring (sized to the workspace: a normal run stays well within it), m (number in [0, 1])
+      max_travel: 0.25
       # stop-spring stiffness beyond max_travel, N/m (number in [0, 1e+06])
       travel_stiffness: 5000.0
     supervisor:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pinocchio as pin
@@ -11,7 +12,7 @@ import pytest
 from arms_cell.control.brake import brake_torque
 from arms_cell.control.cartesian import HoldTarget, damped_pinv
 from arms_cell.config import CellParams
-from arms_cell.control.computed_torque import ComputedTorqueController, VisualCorrection, guide_y_at
+from arms_cell.control.computed_torque import ComputedTorqueController, PredictiveCorrection, guide_y_at
 from arms_cell.control.impedance import ImpedanceController
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.model.arms import load_arm
@@ -118,17 +119,52 @@ def test_the_brake_decelerates_every_joint_at_the_same_rate(cell_params, with_wr
     assert speeds[-1] < 1e-4 * speeds[0] and all(b <= a for a, b in zip(speeds, speeds[1:]))
 
 
-def test_visual_correction_puts_the_set_point_on_the_guide_line() -> None:
-    correction = VisualCorrection(time_constant=0.0, bound=0.05)
-    assert correction.update(y_guide=0.21, y_planned=0.2, dt=DT) == pytest.approx(0.01)
-    filtered = VisualCorrection(time_constant=0.1, bound=0.05)
-    values = [filtered.update(0.21, 0.2, DT) for _ in range(1000)]
-    assert values[0] == pytest.approx(0.01 * DT / 0.1)
-    assert values[-1] == pytest.approx(0.01, rel=1e-3)
-    assert VisualCorrection(0.0, 0.02).update(1.0, 0.0, DT) == 0.02
+def test_predictor_on_a_line_moving_at_constant_speed_has_zero_lag() -> None:
+    """Lines at 30 Hz of a valley moving at 20 mm/s, each arriving 10 ms after its image:
+    at every control period Δy is the offset now (not at the image), Δẏ the speed, Δÿ zero."""
+    correction = PredictiveCorrection(window=0.2, horizon=0.05, bound=0.05)
+    speed, offset = 0.02, 0.003
+    for k in range(600):
+        t = k * DT
+        stamp = math.floor((t - 0.01) * 30.0) / 30.0  # the last image usable at t
+        if stamp >= 0.0:
+            correction.measure(stamp, offset + speed * stamp)
+        if t > 0.1:
+            delta, rate, acceleration = correction.predict(t)
+            assert delta == pytest.approx(offset + speed * t, abs=1e-12)
+            assert rate == pytest.approx(speed, abs=1e-9) and acceleration == pytest.approx(0.0, abs=1e-6)
+
+
+def test_predictor_follows_constant_acceleration_starts_from_the_first_line_and_is_bounded() -> None:
+    correction = PredictiveCorrection(window=0.2, horizon=0.05, bound=0.05)
+    assert correction.predict(0.0) == (0.0, 0.0, 0.0)
+    correction.measure(0.0, 0.004)
+    assert correction.predict(0.03) == (0.004, 0.0, 0.0)  # one line: Δy from it at once
+    for j in range(1, 8):
+        correction.measure(j / 30.0, 0.004 + 0.5 * 0.3 * (j / 30.0) ** 2)
+    delta, rate, acceleration = correction.predict(0.25)
+    assert delta == pytest.approx(0.004 + 0.15 * 0.25 ** 2) and rate == pytest.approx(0.3 * 0.25)
+    assert acceleration == pytest.approx(0.3)
+    correction.measure(7 / 30.0, 0.01)  # not newer than the last: ignored
+    correction.measure(0.2, 1.0)
+    assert correction.last_stamp == 7 / 30.0
+    held = correction.predict(0.5)  # no line since 7/30 s: held from 7/30 + 0.05 s, no feed-forward
+    assert held == (pytest.approx(0.004 + 0.15 * (7 / 30.0 + 0.05) ** 2), 0.0, 0.0)
+    bounded = PredictiveCorrection(window=0.2, horizon=0.05, bound=0.02)
+    bounded.measure(0.0, 1.0)
+    assert bounded.predict(0.0) == (0.02, 0.0, 0.0)
 
 
 def test_guide_y_at_interpolates_inside_and_refuses_outside() -> None:
     line = np.array([[0.3, 0.20, 0.35], [0.4, 0.22, 0.35], [0.5, 0.20, 0.35]])
-    assert guide_y_at(line, 0.35) == pytest.approx(0.21)
+    assert guide_y_at(line, 0.35) == pytest.approx((0.35, 0.21))
     assert guide_y_at(line, 0.29) is None and guide_y_at(line, 0.51) is None
+    assert guide_y_at(line, 0.29, reach=0.02) == pytest.approx((0.3, 0.20))  # the nearest point ahead
+
+
+def test_guide_y_at_uses_only_the_points_at_the_knifes_level() -> None:
+    """The line's end drops to the table level (another level's y): it does not count at z = 0.349."""
+    line = np.array([[0.3, 0.20, 0.35], [0.4, 0.22, 0.35], [0.5, 0.20, 0.35], [0.55, 0.19, 0.27]])
+    assert guide_y_at(line, 0.52) == pytest.approx((0.52, 0.196))
+    assert guide_y_at(line, 0.52, 0.349, 0.005) is None
+    assert guide_y_at(line, 0.45, 0.349, 0.005) == pytest.approx((0.45, 0.21))

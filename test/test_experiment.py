@@ -29,14 +29,19 @@ def experiment_2(experiment_2_cell) -> dict:
 
 
 @pytest.mark.slow
-def test_experiment_2_separates_the_muscles_without_damage(experiment_2) -> None:
+def test_experiment_2_separates_the_muscles_level_by_level(experiment_2, experiment_2_cell) -> None:
+    """Five passages (Table II), passage k cutting the 16 links of level k; no damage before
+    the last passage (in the last, the piece held by its last links slides off: README)."""
     summary = experiment_2
     assert summary["outcome"] == "done" and summary["separated"]
     assert summary["links_cut"] == summary["links_total"] == 80
     assert summary["links_broken"] == 0
-    assert summary["muscle_damage"] == 0
+    assert all(event.passage == 5 for event in experiment_2_cell.scene.tissue.damage.events)
     assert [p["depth_m"] for p in summary["passages"]] == [0.35, 0.33, 0.31, 0.29, 0.27]
-    assert sum(p["links_cut"] for p in summary["passages"]) == 80
+    assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
+    scene = experiment_2_cell.scene
+    top = scene.link_levels.max()
+    assert all(top - scene.link_levels[e.link] == e.passage - 1 for e in scene.tissue.cut_events)
     # kinematic safety: the knife stays above the table, no joint goes past its limit
     assert summary["knife_min_height_m"] >= 0.27
     assert summary["joint_limit_crossings"] == {"cutting_arm": 0, "pulling_arm": 0}
@@ -55,8 +60,7 @@ def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> N
 
 @pytest.mark.slow
 def test_experiment_2_tracks_the_moving_guide_line_on_the_first_passages(experiment_2) -> None:
-    first, second = experiment_2["passages"][:2]
-    assert first["tracking_error_rms_m"] < 1e-3 and second["tracking_error_rms_m"] < 1e-3
+    assert all(p["tracking_error_rms_m"] < 1e-3 for p in experiment_2["passages"][:4])
 
 
 @pytest.mark.slow
@@ -64,9 +68,10 @@ def test_cut_events_carry_the_passage_that_cut_them(experiment_2_cell) -> None:
     cuts = experiment_2_cell.scene.tissue.cut_events
     records = experiment_2_cell.supervisor.passages
     assert len(cuts) == 80
-    for event in cuts:
+    for event in cuts:  # between the previous passage's end and this one's (a descent may cut)
         passage = records[event.passage - 1]
-        assert passage.index == event.passage and passage.t_start <= event.time <= passage.t_end + 0.1
+        previous_end = records[event.passage - 2].t_end if event.passage > 1 else 0.0
+        assert passage.index == event.passage and previous_end < event.time <= passage.t_end + 0.1
 
 
 @pytest.mark.slow

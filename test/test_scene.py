@@ -75,15 +75,16 @@ def test_segment_codec_round_trip_is_exact() -> None:
     line = np.column_stack([np.linspace(0.25, 0.55, 9), 0.2 + (np.linspace(0.25, 0.55, 9) - 0.4) ** 2, np.full(9, 0.35)])
     for t in np.arange(0.0, 6.0, 1e-3):
         supervisor.update(t, supervisor.target(t).position, 10, line, t)
-        vector = encode(7, supervisor.phase, supervisor.passage_index, 0.35, supervisor.segment)
+        pulling = bool(t < 3.0)
+        vector = encode(7, supervisor.phase, supervisor.passage_index, 0.35, supervisor.segment, pulling)
         tick = decode(vector)
-        assert tick.phase is supervisor.phase and tick.step == 7
+        assert tick.phase is supervisor.phase and tick.step == 7 and tick.pulling is pulling
         for probe in (t, t + 0.37):
             a, b = supervisor.target(probe), tick.segment.sample(probe)
             np.testing.assert_array_equal(a.position, b.position)
             np.testing.assert_array_equal(a.rotation, b.rotation)
     assert isinstance(tick.segment.motion, PassageTrajectory) or supervisor.phase is not Phase.CUT
-    with pytest.raises(SegmentDecodeError, match="7\\+ finite numbers"):
-        decode([0.0, 1.0, np.nan, 0, 0, 0, 0])
+    with pytest.raises(SegmentDecodeError, match="8\\+ finite numbers"):
+        decode([0.0, 1.0, np.nan, 0, 1, 0, 0, 0])
     with pytest.raises(SegmentDecodeError, match="unknown phase code"):
-        decode([0.0, 99.0, 0, 0, 0, 0, 1.0])
+        decode([0.0, 99.0, 0, 0, 1, 0, 0, 1.0])

@@ -108,3 +108,33 @@ def test_a_short_line_is_refused() -> None:
     supervisor.update(0.0, KNIFE, 5, LINE[:2], 0.0)
     supervisor.update(0.001, KNIFE, 5, LINE[:2], 0.001)
     assert supervisor.phase is Phase.FAILED and "refused" in supervisor.failure
+
+
+def test_the_pull_ends_when_the_last_link_is_cut() -> None:
+    supervisor = make()
+    t, intact, pulls = 0.0, 5, []
+    while not supervisor.finished and t < 30.0:
+        phase = supervisor.update(t, supervisor.target(t).position, intact, LINE, t)
+        pulls.append((phase, intact, supervisor.pulling))
+        if phase is Phase.CUT and t - supervisor.passages[-1].t_start > 0.5:
+            intact = 0  # the last link is cut mid-passage
+        t += DT
+    assert all(pulling for _, links, pulling in pulls if links > 0)
+    assert not any(pulling for _, links, pulling in pulls if links == 0)
+    assert any(phase is Phase.CUT and not pulling for phase, _, pulling in pulls)  # before the retreat
+
+
+def test_the_passage_is_fitted_again_to_the_latest_line_at_the_end_of_the_descent() -> None:
+    """The valley moved 3 mm during the approach: the cut starts on the line seen then."""
+    supervisor = make()
+    moved = LINE + np.array([0.0, 0.003, 0.0])
+    t = 0.0
+    while supervisor.phase is not Phase.CUT:
+        line = LINE if supervisor.phase in (Phase.WAIT, Phase.ACQUIRE) else moved
+        supervisor.update(t, supervisor.target(t).position, 5, line, t)
+        t += DT
+    record = supervisor.passages[0]
+    np.testing.assert_array_equal(record.guide_line, moved)
+    assert record.line_stamp == pytest.approx(t - DT) and record.t_start == pytest.approx(t - DT)
+    assert supervisor.target(t).position[1] == pytest.approx(supervisor.planned.planned_y_at(supervisor.target(t).position[0]))
+    assert supervisor.planned.planned_y_at(0.4) == pytest.approx(0.203)

@@ -400,3 +400,53 @@ def test_step_rejects_bad_input() -> None:
         tissue.step(0.0)
     with pytest.raises(ValueError, match="tool_pos"):
         tissue.step(DT, [0.4, 0.28])
+
+
+# ---------------------------------------------------------------- the table: two-sided contact with friction
+
+
+def _pull_one_node(kernel, on_table: bool, pull_up: float, pull_side: float, friction: float = 0.3) -> np.ndarray:
+    """One 0.1 kg node on the table pulled for 0.1 s (half a period) by a soft tool coupling (k = 100 N/m) whose
+    stretch gives ``pull_up`` and ``pull_side`` N at the start; returns the node's position."""
+    mass, k, z_table, h = 0.1, 100.0, 0.27, 5e-4
+    x = np.array([[0.0, 0.0, z_table]])
+    v = np.zeros((1, 3))
+    tool = np.array([pull_side / k, 0.0, z_table + pull_up / k])
+    none = np.zeros(0, dtype=np.int64)
+    for _ in range(200):
+        kernel(x=x, v=v, mass=np.array([mass]), inv_mass=np.array([1.0 / mass]), gravity=9.81, drag=0.0,
+               spring_a=none, spring_b=none, stiffness=np.zeros(0), damping=np.zeros(0), rest_length=np.zeros(0),
+               active=np.zeros(0, dtype=np.bool_), tension=np.zeros(0), attach_nodes=np.zeros(1, dtype=np.int64),
+               attach_offset=np.zeros((1, 3)), attach_stiffness=np.array([k]), attach_damping=np.array([0.0]),
+               tool_pos=tool, tool_vel=np.zeros(3), coupled=True, on_table=np.array([on_table]), z_table=z_table,
+               friction=friction, h=h, n_sub=1, force=np.zeros((1, 3)), tool_force=np.zeros(3))
+    return x[0]
+
+
+@pytest.mark.parametrize("kernel", [_kernels.advance, _kernels.advance_numpy], ids=["numba", "numpy"])
+def test_bottom_node_stays_on_the_table_under_an_upward_pull_and_slides_with_coulomb_friction(kernel) -> None:
+    """5 N up on a 0.98 N node: held on the table (normal force 4 N down), so friction holds
+    up to μ 4.0 = 1.2 N sideways: 1 N sticks, 2 N slides; a node not on the bottom face lifts."""
+    held = _pull_one_node(kernel, True, pull_up=5.0, pull_side=1.0)
+    assert held[2] == pytest.approx(0.27, abs=1e-12) and abs(held[0]) < 1e-6
+    sliding = _pull_one_node(kernel, True, pull_up=5.0, pull_side=2.0)
+    assert sliding[2] == pytest.approx(0.27, abs=1e-12) and sliding[0] > 1e-3
+    assert _pull_one_node(kernel, False, pull_up=5.0, pull_side=0.0)[2] > 0.27 + 1e-3
+
+
+def test_only_the_free_bottom_nodes_are_held_on_the_table() -> None:
+    tissue = LatticeTissue()
+    bottom = np.isclose(tissue.nominal_positions[:, 2], tissue.params.geometry.table_height)
+    assert np.array_equal(tissue.on_table, bottom & ~tissue.fixed)
+
+
+def test_muscle_b_needs_no_restraint_beyond_its_links_under_the_pull(pulled_intact: LatticeTissue) -> None:
+    """B is free in the plane of the table; with its links intact the 100 N pull moves it a
+    little along the pull, hardly across it (x), and its bottom stays on the table: no
+    compliant restraint of B is needed (tissue_model's docstring)."""
+    tissue = pulled_intact
+    nodes = tissue.muscle_nodes("B").ravel()
+    drift = tissue.positions[nodes] - tissue.nominal_positions[nodes]
+    assert abs(drift[:, 0].mean()) < 1e-3 and 0.0 < drift[:, 1].mean() < 0.015
+    bottom = tissue.on_table[nodes]
+    assert np.all(tissue.positions[nodes[bottom], 2] == tissue.params.geometry.table_height)

@@ -9,7 +9,7 @@ from scipy.spatial import Delaunay
 from arms_cell.errors import ConfigError
 from arms_cell.config.camera import CameraParams
 from arms_cell.vision.camera import Camera
-from arms_cell.vision.guide_line import CuttingSurface, GuideLineSampling, GuideLineUnavailable
+from arms_cell.vision.guide_line import CuttingCurve, CuttingSurface, GuideLineSampling, GuideLineUnavailable, cutting_surface
 
 GRID_STEP = 0.01  # m, spacing of the synthetic link nodes in x and z
 X_NODES = np.linspace(0.25, 0.55, 31)
@@ -99,6 +99,30 @@ def test_nodes_on_one_line_give_no_surface() -> None:
     nodes = grid_nodes()
     with pytest.raises(GuideLineUnavailable):
         CuttingSurface(nodes[nodes[:, 2] == nodes[0, 2]])
+
+
+def test_the_last_links_at_one_height_give_their_curve_as_the_guide_line() -> None:
+    """The endgame: only the table-level links are left, all at z = 0.27: no surface, but the
+    guide line is the curve through them (linear interpolation of a parabola, as on the grid)."""
+    nodes = grid_nodes()
+    last = nodes[nodes[:, 2] == 0.27]
+    curve = cutting_surface(last)
+    assert isinstance(curve, CuttingCurve)
+    line = curve.top_line(GuideLineSampling(samples=61), ceiling=0.27)
+    assert line[0, 0] == pytest.approx(0.25) and line[-1, 0] == pytest.approx(0.55)
+    assert np.all(line[:, 2] == 0.27)
+    assert np.abs(line[:, 1] - surface_y(line[:, 0], 0.27)).max() <= GRID_TOLERANCE
+    np.testing.assert_array_equal(curve.line_at_depth(0.27, GuideLineSampling(samples=61)), line)
+    with pytest.raises(GuideLineUnavailable):
+        curve.line_at_depth(0.29, GuideLineSampling())
+    assert isinstance(cutting_surface(nodes), CuttingSurface)
+    one = cutting_surface(last[10:11]).top_line(GuideLineSampling(samples=9, column_half_width=0.01))
+    np.testing.assert_allclose(one[[0, -1], 0], last[10, 0] + np.array([-0.01, 0.01]))
+    assert np.all(one[:, 1] == last[10, 1]) and np.all(one[:, 2] == 0.27)
+    column = nodes[nodes[:, 0] == X_NODES[3]]  # one column of links: the piece through its top
+    assert np.all(cutting_surface(column).top_line(GuideLineSampling())[:, 2] == 0.35)
+    with pytest.raises(GuideLineUnavailable):
+        cutting_surface(np.full((2, 3), np.nan))
 
 
 def test_non_finite_nodes_are_ignored() -> None:

@@ -61,7 +61,7 @@ def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTrut
             force_along_pull=float(np.array([wrench.x, wrench.y, wrench.z]) @ direction),
             pulling_y=float(position[1]), pulling_speed=truth.pulling_speed,
             pulling_travel=float((position - reference) @ direction), links_intact=truth.links_intact,
-            knife_z=truth.knife_position[2],
+            knife_z=truth.knife_position[2], face_clearance=truth.face_clearance_or_none,
         ))
     truths = streams[topics.GROUND_TRUTH.name]
     return out, GroundTruth.decode(truths[max(truths)]) if truths else None, last_state

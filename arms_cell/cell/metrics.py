@@ -1,8 +1,11 @@
 """Per-passage figures of a run, accumulated step by step (the same code for every runner).
 
-A sample is taken every control period while the knife is cutting (phase CUT); the passage's
-figures are then: links cut, the knife's distance to the *true* current guide line in the xy
-plane (RMS and max, m), the pulling force along the pulling direction (mean and standard
+A sample is taken every control period while the knife is cutting (phase CUT) and a link still
+holds (once the last one is cut there is no valley to follow and the pull has ended); the
+passage's figures are then: links cut (from its first period, the approach, to its end: a
+descent can cut the first link of its level), the knife's distance to the *true* valley in the xy plane (RMS
+and max, m; :mod:`arms_cell.sim.valley`), the knife's least clearance to the nearer muscle
+face where the valley is wider than 2d (m, None if it never is), the pulling force along the pulling direction (mean and standard
 deviation, N) and the pulling frame's y displacement over the passage (m).
 
 The run's steady pulling force is taken over the cutting samples in which the pulling tool is
@@ -34,6 +37,7 @@ class StepSample:
     pulling_travel: float  # m, the pulling tool's travel along the pull from its start
     links_intact: int
     knife_z: float  # m, the knife tip's height
+    face_clearance: float | None = None  # m, knife to the nearer face where the valley is wider than 2d
 
     @property
     def knife_height(self) -> float:
@@ -61,9 +65,12 @@ class PassageFigures:
     t_end: float = math.nan
 
     error_samples: int = 0
+    clearance_min: float = math.inf
 
-    def add(self, t: float, error: float | None, force: float, pulling_y: float, links_intact: int) -> None:
-        """One period; ``error`` is None where the true line is undefined (beyond its ends)."""
+    def add(self, t: float, error: float | None, force: float, pulling_y: float, links_intact: int,
+            clearance: float | None = None) -> None:
+        """One period; ``error`` is None where the true valley is undefined (beyond its ends),
+        ``clearance`` where it is not wider than 2d."""
         if self.samples == 0:
             self.t_start, self.pulling_y_start = t, pulling_y
         self.samples += 1
@@ -71,6 +78,8 @@ class PassageFigures:
             self.error_samples += 1
             self.error_sq_sum += error * error
             self.error_max = max(self.error_max, abs(error))
+        if clearance is not None:
+            self.clearance_min = min(self.clearance_min, clearance)
         self.force_sum += force
         self.force_sq_sum += force * force
         self.t_end, self.pulling_y_end, self.links_after = t, pulling_y, links_intact
@@ -89,6 +98,7 @@ class PassageFigures:
             "links_intact_after": self.links_after,
             "tracking_error_rms_m": math.sqrt(self.error_sq_sum / max(self.error_samples, 1)),
             "tracking_error_max_m": self.error_max,
+            "face_clearance_min_m": None if math.isinf(self.clearance_min) else self.clearance_min,
             "pulling_force_mean_n": mean,
             "pulling_force_std_n": math.sqrt(variance),
             "pulling_y_displacement_m": self.pulling_y_end - self.pulling_y_start,
@@ -108,12 +118,19 @@ class RunFigures:
     steady_speed: float = 0.01  # m/s
     max_travel: float = math.inf  # m
     knife_min_z: float = math.inf  # m, over the whole run
+    passage_start_links: dict[int, int] = field(default_factory=dict)  # intact links at each passage's first period
 
     def add(self, sample: StepSample) -> None:
-        """One period; only the periods of phase CUT count (the knife's lowest point: all)."""
+        """One period; only the periods of phase CUT with a link intact count (the knife's lowest
+        point: all)."""
         self.knife_min_z = min(self.knife_min_z, sample.knife_z)
         tick = sample.tick
+        self.passage_start_links.setdefault(tick.passage, sample.links_intact)
         if tick.phase is not Phase.CUT:
+            return
+        if sample.links_intact == 0:
+            if self.passages and self.passages[-1].index == tick.passage:
+                self.passages[-1].links_after = 0
             return
         force = sample.force_along_pull
         if sample.pulling_speed <= self.steady_speed and sample.pulling_travel < self.max_travel:
@@ -122,9 +139,11 @@ class RunFigures:
             self.steady_force_sq_sum += force * force
         if not self.passages or self.passages[-1].index != tick.passage:
             self.passages.append(
-                PassageFigures(tick.passage, tick.depth, sample.knife_height, links_before=sample.links_intact)
+                PassageFigures(tick.passage, tick.depth, sample.knife_height,
+                               links_before=self.passage_start_links[tick.passage])
             )
-        self.passages[-1].add(sample.t, sample.guide_error, force, sample.pulling_y, sample.links_intact)
+        self.passages[-1].add(sample.t, sample.guide_error, force, sample.pulling_y, sample.links_intact,
+                              sample.face_clearance)
 
     def summary(self) -> list[dict]:
         return [p.summary() for p in self.passages]

@@ -53,7 +53,7 @@ class InProcessCell:
         self.camera = Camera(params.camera)
         q_cut = np.asarray(params.cutting_arm.initial_posture)
         q_pull = np.asarray(params.pulling_arm.initial_posture)
-        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut, self.dt)
+        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut)
         self.pulling = PullingArmTask(self.scene.models["pulling_arm"], params.pulling_controller, q_pull)
         knife = self.scene.reading("cutting_arm")
         self.supervisor = Supervisor(params.supervisor, knife.tool_position, knife.tool_rotation,
@@ -70,17 +70,19 @@ class InProcessCell:
         cut, pull = scene.reading("cutting_arm"), scene.reading("pulling_arm")
         decision = self.decisions.used_at(k)
         line, line_stamp = self.lines.line_for(k)
-        cutting = self.cutting.command(t, cut.q, cut.v, decision, line)
+        cutting = self.cutting.command(t, cut.q, cut.v, decision, line, line_stamp)
         pulling = self.pulling.command(pull.q, pull.v, scene.wrench, decision)
         self.supervisor.update(t, cut.tool_position, scene.tissue.n_intact, line, line_stamp)
         tick = self.ticks.send(k, self.supervisor)
         self.decisions.add(tick)
         if self.schedule.due(k):
             self.lines.add(k, self.camera.capture_links(t, scene.tissue.intact_link_nodes(), decision.viewing_depth))
+        valley = scene.valley_reading()
         sample = StepSample(
-            t, tick, scene.true_guide_error(), float(scene.wrench[:3] @ self.pulling.direction),
+            t, tick, None if valley is None else valley.error, float(scene.wrench[:3] @ self.pulling.direction),
             float(pull.tool_position[1]), float(np.linalg.norm(pull.tool_twist[:3])),
             self.pulling.travel(pull.tool_position), scene.tissue.n_intact, float(cut.tool_position[2]),
+            None if valley is None else valley.clearance,
         )
         self.figures.add(sample)
         scene.step(cutting.output.torque, pulling.torque, decision.passage)

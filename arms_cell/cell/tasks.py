@@ -30,19 +30,20 @@ class CuttingCommand:
 class CuttingArmTask:
     """Computed torque on the supervisor's segment, with the online correction while cutting."""
 
-    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray, dt: float) -> None:
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.controller = ComputedTorqueController(model, params, q_rest)
-        self.dt = dt
 
     def command(self, t: float, q: np.ndarray, v: np.ndarray, tick: SupervisorTick,
-                guide_line: np.ndarray | None) -> CuttingCommand:
+                guide_line: np.ndarray | None, stamp: float) -> CuttingCommand:
+        """Torques at time ``t`` (s) for the state (q, q_dot); ``guide_line`` is the latest
+        usable camera line (or None) and ``stamp`` (s) the time of its image."""
         state = self.model.state(q, v)
         target = tick.segment.sample(t)
         motion = tick.segment.motion
         if tick.phase is Phase.CUT and isinstance(motion, PassageTrajectory):
             direction = float(np.sign(motion.end[0] - motion.start[0]))
-            target = self.controller.corrected(target, state, guide_line, motion.planned_y_at, self.dt, direction)
+            target = self.controller.corrected(target, state, guide_line, stamp, motion.planned_y_at, t, direction)
         else:
             self.controller.correction.reset()
         return CuttingCommand(self.controller.torque(q, v, target, state), target, state.position)

@@ -29,9 +29,15 @@ class CuttingControllerParams(RedundancyParams):
     kp_orientation: float = param(400.0, "K_p, rotation, 1/s^2", 0.0, 1e6)
     kd_orientation: float = param(40.0, "K_d, rotation, 1/s", 0.0, 1e4)
     online_correction: bool = param(True, "eqs. (18)-(19) on (experiment 2) or off (experiment 1)")
-    correction_time_constant: float = param(0.02, "low-pass filter of Delta y, s", 0.0, 10.0)
+    correction_window: float = param(0.2, "Delta y is predicted from the camera lines of this last time window "
+                                     "(least-squares quadratic in time), s", 0.0, 10.0)
+    correction_horizon: float = param(0.0, "Delta y is predicted at most this long past the newest image, then "
+                                      "held (0: the fit's value at the newest image, no feed-forward), s", 0.0, 1.0)
     max_correction: float = param(0.05, "bound on |Delta y|, m", 0.0, 0.5)
-    correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x, m", 0.0, 0.2)
+    correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x (or at the "
+                                        "line's last point before there), m", 0.0, 0.2)
+    correction_level_band: float = param(0.005, "Delta y uses only guide-line points within this height of the "
+                                         "knife's set point, m", 0.0, 0.1)
 
     @property
     def kp(self) -> np.ndarray:
@@ -58,7 +64,8 @@ class PullingControllerParams(RedundancyParams):
     rotation_stiffness: float = param(200.0, "K for orientation, N m/rad", 0.0, 1e5)
     rotation_damping: float = param(20.0, "D for orientation, N m s/rad", 0.0, 1e4)
     rotation_inertia: float = param(0.2, "M for orientation, kg m^2", 1e-4, 1e3)
-    max_travel: float = param(0.12, "travel along the pull before the stop spring, m", 0.0, 1.0)
+    max_travel: float = param(0.25, "safety travel limit along the pull before the stop spring (sized to the "
+                              "workspace: a normal run stays well within it), m", 0.0, 1.0)
     travel_stiffness: float = param(5000.0, "stop-spring stiffness beyond max_travel, N/m", 0.0, 1e6)
 
     def check(self) -> None:

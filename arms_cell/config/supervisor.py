@@ -23,3 +23,7 @@ class SupervisorParams(ParamGroup):
     end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
     acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
     start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)
+
+    def depth_of(self, passage: int) -> float:
+        """Nominal depth z_k (m) of 1-based passage ``passage`` (the last depth repeats)."""
+        return float(self.depths[min(passage, len(self.depths)) - 1])

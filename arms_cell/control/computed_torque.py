@@ -3,11 +3,16 @@
 w_x = x_ddot^d + K_d Delta x_dot + K_p Delta x - J_dot q_dot                     (15)
 
 The online correction shifts the desired y by Delta y = y_g - y_c (19). ``y_c`` is read as the
-planned y^d at the knife's current x, and y_g as the guide line seen now at that x, so that
-the corrected set point y*^d = y^d + Delta y puts the knife on the guide line as it is seen
-now (reading y_c as the knife's own y would only halve the error at steady state). Both are
-taken a small look-ahead in front of the knife: at the knife itself the links have just been
-cut, so the line at the passage depth is not seen there, while just ahead it still is.
+planned y^d at the knife's current x, and y_g as the guide line seen at that x, so that
+the corrected set point y*^d = y^d + Delta y puts the knife on the guide line (reading y_c as
+the knife's own y would only halve the error at steady state). Only the line's points at the
+knife's level (within ``correction_level_band``) count, taken ``correction_lookahead`` ahead of
+the knife: at the knife itself the links have just been cut and the line there is that of the
+opening front, while just ahead it is the intact valley (near the passage's end, the line's last
+point between the two).
+Each line is carried forward from its image's stamp toward the current time (at most
+``correction_horizon``), with Delta y's rate and acceleration fed forward
+(:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start.
 """
 
 from __future__ import annotations
@@ -22,36 +27,86 @@ from arms_cell.control.cartesian import CartesianTarget, TorqueOutput, joint_tor
 from arms_cell.model.robot import ArmModel, ArmState
 
 
-class VisualCorrection:
-    """Delta y of eq. (19), low-pass filtered (time constant tau, s) and bounded (m).
+class PredictiveCorrection:
+    """Δy of eq. (19) carried forward from the camera lines' stamps to the current time.
 
-    The filter keeps the camera's noise out of the knife's acceleration; tau = 0 disables it.
+    Each new line j, stamped t_j (its image's time), gives one measurement
+    δ_j = y_g,j(x_j) − y^d(x_j) at the measuring point x_j when the line arrives. Over the measurements
+    of the last ``window`` seconds a polynomial in τ = t_j − t (degree min(2, n − 1) for n
+    measurements) is fitted by least squares,
+
+        δ(τ) ≈ c0 + c1 τ + c2 τ²,
+
+    and at the current time t (τ = 0) the correction is Δy = c0 with its rate Δẏ = c1 (m/s)
+    and acceleration Δÿ = 2 c2 (m/s²), which go into the set point's velocity and acceleration
+    as feed-forward. The camera's latency and frame period are thus compensated: a valley
+    moving at constant speed (δ linear in t) or constant acceleration is followed with zero
+    lag. The prediction reaches at most ``horizon`` (s) past the newest image: where no line
+    covers the knife any more (the passage's end), Δy holds the value it has there and the
+    feed-forward stops, rather than extrapolating the fit. |Δy| ≤ ``bound`` (m); when the bound
+    binds, the feed-forward is dropped.
     """
 
-    def __init__(self, time_constant: float, bound: float) -> None:
-        self.time_constant = time_constant
+    def __init__(self, window: float, horizon: float, bound: float) -> None:
+        self.window = window
+        self.horizon = horizon
         self.bound = bound
-        self.delta_y = 0.0
+        self._stamps: list[float] = []
+        self._deltas: list[float] = []
 
     def reset(self) -> None:
-        self.delta_y = 0.0
+        """Forget every measurement (between passages)."""
+        self._stamps.clear()
+        self._deltas.clear()
 
-    def update(self, y_guide: float, y_planned: float, dt: float) -> float:
-        """Feed one measurement y_g and the planned y^d at the knife's x; returns Delta y."""
-        raw = float(np.clip(y_guide - y_planned, -self.bound, self.bound))
-        if self.time_constant <= 0.0:
-            self.delta_y = raw
-        else:
-            self.delta_y += (raw - self.delta_y) * min(1.0, dt / self.time_constant)
-        return self.delta_y
+    @property
+    def last_stamp(self) -> float:
+        """Stamp of the newest measurement (s; −inf before any)."""
+        return self._stamps[-1] if self._stamps else -np.inf
+
+    def measure(self, stamp: float, delta: float) -> None:
+        """Add δ (m) of the line stamped ``stamp`` (s; ignored unless newer than the last)."""
+        if stamp <= self.last_stamp:
+            return
+        self._stamps.append(float(stamp))
+        self._deltas.append(float(delta))
+        while self._stamps[0] < stamp - self.window:
+            del self._stamps[0], self._deltas[0]
+
+    def predict(self, t: float) -> tuple[float, float, float]:
+        """(Δy, Δẏ, Δÿ) at time ``t`` (s): m, m/s, m/s²; zeros before any measurement."""
+        if not self._stamps:
+            return 0.0, 0.0, 0.0
+        held = t > self.last_stamp + self.horizon
+        tau = np.asarray(self._stamps) - min(t, self.last_stamp + self.horizon)
+        degree = min(2, tau.size - 1)
+        coeffs = np.polynomial.polynomial.polyfit(tau, self._deltas, degree) if degree > 0 else [self._deltas[0]]
+        c = np.zeros(3)
+        c[:len(coeffs)] = coeffs
+        if held or abs(c[0]) > self.bound:
+            return float(np.clip(c[0], -self.bound, self.bound)), 0.0, 0.0
+        return float(c[0]), float(c[1]), float(2.0 * c[2])
 
 
-def guide_y_at(guide_line: np.ndarray, x: float) -> float | None:
-    """y of the guide line (points ordered by x, (M,3)) at ``x``; None outside its span."""
-    xs = guide_line[:, 0]
-    if guide_line.shape[0] < 2 or x < xs[0] or x > xs[-1]:
+def guide_y_at(guide_line: np.ndarray, x: float, z: float | None = None, band: float = np.inf,
+               reach: float = 0.0) -> tuple[float, float] | None:
+    """(x_seen, y) of the guide line (points ordered by x, (M, 3)) nearest ``x`` (m): x itself
+    inside the line's span, else the span's nearer end if within ``reach`` (m); None otherwise.
+
+    With ``z`` (m), only the points within ``band`` (m) of that height count: where the top of
+    the seen surface drops below the knife's level (links just cut behind the knife, the end
+    columns of a deformed object), the line there is another level's, whose y differs by the
+    surface's lean and the valley's opening, so it must not steer the knife.
+    """
+    if z is not None:
+        guide_line = guide_line[np.abs(guide_line[:, 2] - z) <= band]
+    if guide_line.shape[0] < 2:
         return None
-    return float(np.interp(x, xs, guide_line[:, 1]))
+    xs = guide_line[:, 0]
+    x_seen = float(np.clip(x, xs[0], xs[-1]))
+    if abs(x_seen - x) > reach:
+        return None
+    return x_seen, float(np.interp(x_seen, xs, guide_line[:, 1]))
 
 
 class ComputedTorqueController:
@@ -60,7 +115,8 @@ class ComputedTorqueController:
     def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.params = params
-        self.correction = VisualCorrection(params.correction_time_constant, params.max_correction)
+        self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon,
+                                               params.max_correction)
         self.q_rest = np.asarray(q_rest, dtype=float)
         self.saturation_count = 0
 
@@ -69,22 +125,30 @@ class ComputedTorqueController:
         target: CartesianTarget,
         state: ArmState,
         guide_line: np.ndarray | None,
+        stamp: float,
         planned_y_at: Callable[[float], float],
-        dt: float,
+        t: float,
         direction: float = 1.0,
     ) -> CartesianTarget:
-        """Eq. (18): y*^d = y^d + Delta y, when the correction is on and the line covers the
-        look-ahead point; ``direction`` is the sign of the knife's travel in x."""
+        """Eq. (18): y*^d = y^d + Δy, ẏ*^d = ẏ^d + Δẏ, ÿ*^d = ÿ^d + Δÿ at time ``t`` (s), Δ from
+        :class:`PredictiveCorrection`; a line (stamped ``stamp``, s) not seen before is measured
+        ``correction_lookahead`` ahead of the knife in x (``direction``: the sign of its travel),
+        or at the nearest point of its level between the knife and there (the passage's end)."""
         if not self.params.online_correction:
             return target
-        if guide_line is not None:
-            x_seen = float(state.position[0]) + direction * self.params.correction_lookahead
-            y_guide = guide_y_at(guide_line, x_seen)
-            if y_guide is not None:
-                self.correction.update(y_guide, planned_y_at(x_seen), dt)
-        shifted = target.position.copy()
-        shifted[1] += self.correction.delta_y
-        return replace(target, position=shifted)
+        if guide_line is not None and stamp > self.correction.last_stamp:
+            lookahead = self.params.correction_lookahead
+            seen = guide_y_at(guide_line, float(state.position[0]) + direction * lookahead, float(target.position[2]),
+                              self.params.correction_level_band, lookahead)
+            if seen is not None:
+                x_seen, y_guide = seen
+                self.correction.measure(stamp, y_guide - planned_y_at(x_seen))
+        delta, rate, acceleration = self.correction.predict(t)
+        position, velocity, accel = target.position.copy(), target.velocity.copy(), target.acceleration.copy()
+        position[1] += delta
+        velocity[1] += rate
+        accel[1] += acceleration
+        return replace(target, position=position, velocity=velocity, acceleration=accel)
 
     def torque(self, q: np.ndarray, v: np.ndarray, target: CartesianTarget, state: ArmState | None = None) -> TorqueOutput:
         """tau tracking ``target`` from (q, q_dot)."""

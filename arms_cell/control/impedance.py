@@ -9,7 +9,9 @@ torque is tau = A w + H + J^T h with w from eq. (16).
 
 The stiffness K is zero along the pulling direction, so the steady state there is h = h^d
 whatever the opening; beyond ``max_travel`` along that direction a spring of stiffness
-``travel_stiffness`` stops the arm, so a piece that comes free is not chased off the table.
+``travel_stiffness`` stops the arm. That is a safety limit sized to the workspace, not what
+sets the force: a normal run stays well within it, and the supervisor ends the pull once the
+last link is cut (``SupervisorTick.pulling``), so a piece that comes free is not chased.
 """
 
 from __future__ import annotations

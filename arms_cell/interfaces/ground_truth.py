@@ -34,6 +34,7 @@ class GroundTruth:
     pulling_position: tuple[float, float, float]  # m, world: the pulling frame
     limit_crossings_cutting: int  # periods with a joint beyond its limit, cutting arm
     limit_crossings_pulling: int
+    face_clearance: float = math.nan  # m, knife to the nearer face where the valley is wider than 2d; else NaN
 
     def encode(self) -> list[float]:
         """The wire vector (floats, positions flattened)."""
@@ -66,6 +67,11 @@ class GroundTruth:
     def guide_error_or_none(self) -> float | None:
         """The guide error, None off the object."""
         return None if math.isnan(self.guide_error) else self.guide_error
+
+    @property
+    def face_clearance_or_none(self) -> float | None:
+        """The face clearance, None where the valley is narrow or off the object."""
+        return None if math.isnan(self.face_clearance) else self.face_clearance
 
 
 _VECTORS = {"knife_position", "pulling_position"}

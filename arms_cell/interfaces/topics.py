@@ -32,7 +32,8 @@ GROUND_TRUTH = Topic("/sim/ground_truth", "std_msgs/msg/Float64MultiArray", "1 k
                      "per period: step, knife-to-true-valley error (m, NaN off the object), links intact, "
                      "pulling speed (m/s), damage events, links cut, links broken, torque clamps (cut, pull), "
                      "max damage depth (m), knife tip xyz (m), pulling frame xyz (m), "
-                     "periods with a joint beyond its limit (cut, pull) (layout: arms_cell.interfaces.ground_truth)")
+                     "periods with a joint beyond its limit (cut, pull), knife clearance to the nearer face where the "
+                     "valley is wider than 2d (m, else NaN) (layout: arms_cell.interfaces.ground_truth)")
 SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on event",
                    "each link cut (link, passage, knife xyz), link broken (tension) and knife entry into a "
                    "muscle (passage, depth), one status per event, stamped with the state after it")

@@ -68,7 +68,7 @@ class ArmControllerNode(DrainingNode):
 class CuttingControllerNode(ArmControllerNode):
     def __init__(self) -> None:
         super().__init__("cutting_controller", "cutting_arm")
-        self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest, self.dt)
+        self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.error_pub = publisher(self, topics.TRACKING_ERROR, LOCKSTEP_QOS)
         self.path_pub = publisher(self, topics.DESIRED_PATH, LOCKSTEP_QOS)
@@ -86,9 +86,9 @@ class CuttingControllerNode(ArmControllerNode):
         return self.lines.ready_for(step)
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
-        line, _ = self.lines.line_for(step)
+        line, stamp = self.lines.line_for(step)
         t = step * self.dt
-        command = self.task.command(t, q, v, tick, line)
+        command = self.task.command(t, q, v, tick, line, stamp)
         stamp = convert.stamp_of_step(step, self.dt)
         if step % self.error_every == 0:
             self.error_pub.publish(convert.vector3_stamped(stamp, command.target.position - command.position))

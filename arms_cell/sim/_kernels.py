@@ -9,10 +9,14 @@ the object averaged over the substeps (N). Per substep:
    the tool coupling k_i (p_tool + r_i − x_i) + c_i (v_tool − v_i) on the attached nodes, with
    the tool moving at constant velocity over the period: p_tool(s h) = p_tool + v_tool s h;
 2. v ← v + h f / m  (fixed nodes have 1/m = 0);
-3. table z ≥ z_table by projection: a node that would end below it gets the normal velocity
-   change Δv_n = (z_table − z − h v_z)/h, and Coulomb friction removes up to μ Δv_n of its
-   tangential speed (stick if less), i.e. a normal impulse m Δv_n and a friction impulse
-   ≤ μ m Δv_n;
+3. the table, by velocity projection, with Coulomb friction:
+   - a node of the object's bottom face (``on_table``) stays on the table (two-sided
+     contact, the object "can move in the plane of the table" but neither lifts off nor
+     sinks): it gets Δv_n = (z_table − z)/h − v_z, so that it ends the substep at z_table;
+   - any other node only may not go below it: Δv_n = (z_table − z − h v_z)/h when that is
+     > 0, else 0;
+   then friction removes up to μ |Δv_n| of its tangential speed (stick if less), i.e. a
+   normal impulse m Δv_n (pressing or holding down) and a friction impulse ≤ μ m |Δv_n|;
 4. x ← x + h v.
 
 The numba kernel is the default (benchmarks/bench_tissue.py: about 10× faster); the numpy one is the
@@ -64,7 +68,7 @@ def spring_forces(x, v, spring_a, spring_b, stiffness, damping, rest_length, act
 @njit(cache=True)
 def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
             active, tension, attach_nodes, attach_offset, attach_stiffness, attach_damping,
-            tool_pos, tool_vel, coupled, z_table, friction, h, n_sub, force, tool_force):
+            tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """Advance (x, v) in place by ``n_sub`` substeps of ``h`` s (see the module docstring)."""
     n = x.shape[0]
     tool_force[:] = 0.0
@@ -90,13 +94,15 @@ def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, 
             v[i, 0] += h * w * force[i, 0]
             v[i, 1] += h * w * force[i, 1]
             v[i, 2] += h * w * force[i, 2]
-            below = z_table - (x[i, 2] + h * v[i, 2])
-            if below > 0.0:
-                dvn = below / h
+            if on_table[i]:
+                dvn = (z_table - x[i, 2]) / h - v[i, 2]
+            else:
+                dvn = max(0.0, (z_table - (x[i, 2] + h * v[i, 2])) / h)
+            if dvn != 0.0:
                 v[i, 2] += dvn
                 speed = math.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
                 if speed > 0.0:
-                    scale = max(0.0, 1.0 - friction * dvn / speed)
+                    scale = max(0.0, 1.0 - friction * abs(dvn) / speed)
                     v[i, 0] *= scale
                     v[i, 1] *= scale
             x[i, 0] += h * v[i, 0]
@@ -121,7 +127,7 @@ def spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_lengt
 
 def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
                   active, tension, attach_nodes, attach_offset, attach_stiffness, attach_damping,
-                  tool_pos, tool_vel, coupled, z_table, friction, h, n_sub, force, tool_force):
+                  tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """numpy twin of :func:`advance` (same arguments, same arithmetic)."""
     tool_force[:] = 0.0
     free = inv_mass > 0.0
@@ -136,12 +142,13 @@ def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiff
             force[attach_nodes] += f  # attached nodes are distinct
             tool_force += f.sum(axis=0)
         v += h * inv_mass[:, None] * force
-        below = z_table - (x[:, 2] + h * v[:, 2])
-        contact = free & (below > 0.0)
-        dvn = np.where(contact, below / h, 0.0)
+        held = (z_table - x[:, 2]) / h - v[:, 2]
+        above = np.maximum(0.0, (z_table - (x[:, 2] + h * v[:, 2])) / h)
+        dvn = np.where(free, np.where(on_table, held, above), 0.0)
         v[:, 2] += dvn
         speed = np.hypot(v[:, 0], v[:, 1])
-        scale = np.where(speed > 0.0, np.maximum(0.0, 1.0 - friction * dvn / np.where(speed > 0.0, speed, 1.0)), 1.0)
+        scale = np.where(speed > 0.0,
+                         np.maximum(0.0, 1.0 - friction * np.abs(dvn) / np.where(speed > 0.0, speed, 1.0)), 1.0)
         v[:, :2] *= scale[:, None]
         x += h * v
     tool_force /= n_sub

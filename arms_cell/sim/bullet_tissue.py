@@ -20,6 +20,10 @@ pybullet 3.2.7):
   lateral frictions; the table gets 1). Their large rotational inertia keeps them flat. The
   carriers collide with the table only. At PyBullet's default contact ERP (0.2) the carriers
   sank into the table by 0.4 mm and kept sinking; ``contact_erp`` 0.9 holds them (measured).
+  This contact is one-sided: unlike the lattice's bottom face (two-sided, see
+  :mod:`arms_cell.sim.tissue_model`), a carrier can lift off the table, as PyBullet offers no
+  planar joint for a body and the net elastic force on a node, which a hold-down force would
+  need, stays inside its solver.
 - Node velocities cannot be read: v_{k+1} = (x_{k+1} − x_k)/h, the velocity of PyBullet's
   implicit step x_{k+1} = x_k + h v_{k+1}.
 - Muscle A's outer face is anchored to the world.

@@ -111,7 +111,8 @@ def depth_beyond_face(tip: np.ndarray, face: np.ndarray, side: int) -> float:
         return -math.inf
     i = min(max(int(np.searchsorted(columns, xc)) - 1, 0), face.shape[0] - 2)
     p0, p1 = face[i], face[i + 1]
-    t = (xc - p0[:, 0]) / (p1[:, 0] - p0[:, 0])
+    width = p1[:, 0] - p0[:, 0]  # a face dragged over the table can fold: keep the section between its columns
+    t = np.clip(np.where(width != 0.0, (xc - p0[:, 0]) / np.where(width != 0.0, width, 1.0), 0.5), 0.0, 1.0)
     section = p0 + t[:, None] * (p1 - p0)  # (nz, 3): the face's section at x = x_c, per level
     if not section[0, 2] <= zc <= section[-1, 2]:
         return -math.inf

@@ -164,7 +164,7 @@ class LatticeTissue(TissueModel):
             attach_stiffness=self._attach_stiffness, attach_damping=self._attach_damping,
             tool_pos=as_vector3(tool_pos, "tool_pos") if coupled else np.zeros(3),
             tool_vel=as_vector3(tool_vel, "tool_vel") if coupled and tool_vel is not None else np.zeros(3),
-            coupled=coupled, z_table=p.geometry.table_height, friction=p.table_friction,
+            coupled=coupled, on_table=self._on_table, z_table=p.geometry.table_height, friction=p.table_friction,
             h=dt / n_sub, n_sub=n_sub, force=self._force, tool_force=self._tool_force)
         self.time += dt
         if not (math.isfinite(self._tool_force.sum()) and math.isfinite(self._x.sum())):

@@ -31,7 +31,7 @@ from arms_cell.sim.bullet_arm import BulletArm
 from arms_cell.sim.bullet_tissue import BulletTissue
 from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tissue_model import TissueModel
-from arms_cell.sim.valley import true_guide_line, xy_error_to_line
+from arms_cell.sim.valley import ValleyReading, level_of_passage, read_valley
 
 @dataclass(frozen=True)
 class ArmReading:
@@ -70,8 +70,10 @@ class Scene:
             for arm, model in self.models.items()
         }
         self.integration_note = self.tissue.integration_note(self.dt)
-        self.link_rest_z = self.tissue.nominal_positions[self.tissue.link_nodes[:, 0], 2]
-        self.valley = self.tissue.link_endpoints().mean(axis=1)
+        rest_z = self.tissue.nominal_positions[self.tissue.link_nodes[:, 0], 2]
+        self.link_levels = np.unique(rest_z, return_inverse=True)[1]  # each link's row of the lattice
+        self.passage = 0  # the passage the knife executes (0 before the first)
+        self.links_at_passage_start = self.tissue.intact
         self.step_index = 0
         self.wrench = np.zeros(6)  # what the pulling tool exerts on the object: [f; 0]
         self.applied_torque = {arm: np.zeros(7) for arm in ARM_NAMES}
@@ -107,6 +109,8 @@ class Scene:
         ``passage`` (1-based, 0 before the first) is the passage the knife is executing: the
         cut and damage events of the period carry it.
         """
+        if passage != self.passage:
+            self.passage, self.links_at_passage_start = passage, self.tissue.intact
         torques = {"cutting_arm": cutting_torque, "pulling_arm": pulling_torque}
         applied = {arm: self.arms[arm].apply_torque(tau) for arm, tau in torques.items()}
         pull = self._readings["pulling_arm"]
@@ -121,29 +125,30 @@ class Scene:
         for arm, reading in self._readings.items():
             limits = self.models[arm].limits
             self.limit_crossings[arm] += int(np.any(reading.q < limits.lower) or np.any(reading.q > limits.upper))
-        self._update_valley()
         self.tissue.cut(self._readings["cutting_arm"].tool_position, passage)
 
-    def _update_valley(self) -> None:
-        """Ground truth of the valley: each link's midpoint, frozen at the moment it is cut."""
-        intact = self.tissue.intact
-        self.valley[intact] = self.tissue.link_endpoints()[intact].mean(axis=1)
-
-    def true_guide_error(self) -> float | None:
-        """The knife's signed xy distance (m) to the true valley at its height (ground truth:
-        the links' midpoints, a cut link's as it was when cut); None when the knife's x is
-        outside the object."""
-        knife = self._readings["cutting_arm"].tool_position
-        line = true_guide_line(self.valley, self.link_rest_z, float(knife[2]))
-        return xy_error_to_line(line, knife)
+    def valley_reading(self) -> ValleyReading | None:
+        """The knife against the true valley of the current passage (:mod:`arms_cell.sim.valley`:
+        the midline of the current faces of the level at the passage's depth, among the links
+        intact at its start); None before the first passage, or off the faces' span in x."""
+        if self.passage == 0:
+            return None
+        tissue = self.tissue
+        ends = tissue.link_endpoints()
+        level = level_of_passage(self.link_levels, ends[:, 0, 2], self.links_at_passage_start,
+                                 self.params.supervisor.depth_of(self.passage))
+        if not level.any():
+            return None
+        return read_valley(ends[level, 0], ends[level, 1], self._readings["cutting_arm"].tool_position,
+                           2.0 * self.params.tissue.cutting.tolerance)
 
     def ground_truth(self) -> GroundTruth:
         """What the simulator knows at the current state (for measuring, never for control)."""
-        error = self.true_guide_error()
+        valley = self.valley_reading()
         tissue, arms = self.tissue, self.arms
         knife, pull = self._readings["cutting_arm"], self._readings["pulling_arm"]
         return GroundTruth(
-            step=self.step_index, guide_error=np.nan if error is None else error, links_intact=tissue.n_intact,
+            step=self.step_index, guide_error=np.nan if valley is None else valley.error, links_intact=tissue.n_intact,
             pulling_speed=float(np.linalg.norm(pull.tool_twist[:3])), damage_events=tissue.damage.count(),
             links_cut=len(tissue.cut_events), links_broken=len(tissue.break_events),
             torque_clamps_cutting=arms["cutting_arm"].guard.clamp_count,
@@ -153,6 +158,7 @@ class Scene:
             pulling_position=tuple(float(v) for v in pull.tool_position),
             limit_crossings_cutting=self.limit_crossings["cutting_arm"],
             limit_crossings_pulling=self.limit_crossings["pulling_arm"],
+            face_clearance=np.nan if valley is None or valley.clearance is None else valley.clearance,
         )
 
     def close(self) -> None:

@@ -6,8 +6,12 @@ lattice (:mod:`arms_cell.sim.lattice_tissue`) or PyBullet's soft bodies
 (:mod:`arms_cell.sim.bullet_tissue`), as ``tissue.backend`` says. The nodes are those of the
 muscles' grids (:mod:`arms_cell.sim.lattice`, which also lumps their masses).
 
-Muscle A is fixed at its outer face; muscle B is free and slides on the table with Coulomb
-friction μ (``table_friction``). The aponeurosis is one link from node (i, k) of A's cutting
+Boundary conditions (§II-B: the object "is rigidly fixed at one side but can move in the plane
+of the table"): muscle A's outer face is fixed; the bottom face of both muscles stays on the
+table (two-sided contact: it neither lifts off nor sinks) and slides on it with Coulomb
+friction μ (``table_friction``); every other node only may not go below the table. Muscle B
+needs no further restraint: with its links it is held by A (a test checks that B's in-plane
+drift under the pull stays small), and once the last link is cut the supervisor ends the pull. The aponeurosis is one link from node (i, k) of A's cutting
 face to node (i, k) of B's (every ``stride_x``-th along x and ``stride_z``-th along z), of
 rest length the gap. With A_s the area of A's cutting face and L links, each link gets the
 share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), damping
@@ -55,6 +59,10 @@ class TissueModel(ABC):
         self._index = {"A": np.arange(n_a).reshape(shape_a), "B": n_a + np.arange(self.n_nodes - n_a).reshape(shape_b)}
         self._fixed = np.zeros(self.n_nodes, dtype=bool)
         self._fixed[self._index["A"][:, 0, :].ravel()] = True
+        self._on_table = np.zeros(self.n_nodes, dtype=np.bool_)
+        for muscle in ("A", "B"):
+            self._on_table[self._index[muscle][:, :, 0].ravel()] = True
+        self._on_table &= ~self._fixed
         self._faces = {"A": (self._index["A"][:, -1, :], -1), "B": (self._index["B"][:, 0, :], +1)}
 
         stride = (slice(None, None, p.aponeurosis.stride_x), slice(None, None, p.aponeurosis.stride_z))
@@ -184,6 +192,11 @@ class TissueModel(ABC):
     def fixed(self) -> np.ndarray:
         """(N,) bool: the nodes held fixed (muscle A's outer face)."""
         return self._fixed.copy()
+
+    @property
+    def on_table(self) -> np.ndarray:
+        """(N,) bool: the free nodes of the bottom face, held on the table (two-sided contact)."""
+        return self._on_table.copy()
 
     def muscle_nodes(self, muscle: str) -> np.ndarray:
         """Indices of muscle "A" or "B"'s nodes, shaped like its (nx, ny, nz) grid."""

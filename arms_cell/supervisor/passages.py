@@ -1,8 +1,9 @@
 """The passage state machine (§III-A): passages along the guide line at increasing depth.
 
 For each passage k at depth z_k (Table II): ACQUIRE a fresh guide line from the camera and
-fit it (7); APPROACH above its start at the approach height; DESCEND to the passage depth;
-CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up. The run is DONE
+fit it (7); APPROACH above its start at the approach height; DESCEND to the passage depth,
+then fit the passage again to the latest line, so that the cut starts from the valley as it is
+then (with or without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up. The run is DONE
 when every link is cut (after the retreat), and FAILED when the guide line stays unavailable
 or the passages run out with links left. Pure logic: it sees the knife position, the count
 of intact links and the camera's guide lines, and gives the knife's motion segment.
@@ -49,6 +50,7 @@ class PassageRecord:
     x_end: float
     guide_line: np.ndarray  # (M, 3) the line seen before cutting (Fig. 7/8)
     t_start: float  # s, start of the cut
+    line_stamp: float = -np.inf  # s, image time of the line the passage was planned from
     t_end: float = float("nan")
     links_before: int = 0
     links_after: int = 0
@@ -97,6 +99,7 @@ class Supervisor:
     reach_check: Callable[[np.ndarray], str | None] | None = None
     _phase_since: float = 0.0
     _knife: np.ndarray | None = None
+    _separated: bool = False
 
     def __post_init__(self) -> None:
         self.segment = hold_segment(self.start_position, self.start_rotation)
@@ -109,6 +112,12 @@ class Supervisor:
     @property
     def finished(self) -> bool:
         return self.phase in (Phase.DONE, Phase.FAILED)
+
+    @property
+    def pulling(self) -> bool:
+        """The pulling arm pulls while a link holds and the run lasts: once the last link is cut
+        the free muscle would only be dragged over the table by the set force."""
+        return not self.finished and not self._separated
 
     def target(self, t: float) -> TrajectoryPoint:
         """The knife's desired state at t."""
@@ -131,8 +140,7 @@ class Supervisor:
 
     def depth_of(self, passage: int) -> float:
         """Nominal depth of 1-based passage ``passage`` (the last depth repeats)."""
-        depths = self.params.depths
-        return float(depths[min(passage, len(depths)) - 1])
+        return self.params.depth_of(passage)
 
     def knife_height(self, depth: float) -> float:
         """The knife runs just below the depth, but never closer to the table than its clearance."""
@@ -168,6 +176,7 @@ class Supervisor:
         line counts as fresh for a passage when taken after the passage's ACQUIRE began.
         """
         self._knife = np.asarray(knife_position, dtype=float)
+        self._separated = self._separated or links_intact == 0
         phase = self.phase
         segment_done = t >= self.segment.t_end
         if phase is Phase.WAIT and t >= self.params.start_delay:
@@ -179,6 +188,8 @@ class Supervisor:
             self._move(t, Phase.DESCEND, start, self.planned.sample(0.0).rotation)
         elif phase is Phase.DESCEND and segment_done:
             record = self.passages[-1]
+            if guide_line is not None and guide_stamp > record.line_stamp:
+                self._replan(record, guide_line, guide_stamp)
             record.t_start = t
             record.links_before = links_intact
             self._enter(Phase.CUT, t, self.planned)
@@ -198,6 +209,16 @@ class Supervisor:
             else:
                 self._enter(Phase.ACQUIRE, t)
         return self.phase
+
+    def _replan(self, record: PassageRecord, guide_line: np.ndarray, guide_stamp: float) -> None:
+        """Fit the passage again to a newer line (the end of the descent); keep the plan if refused."""
+        try:
+            trajectory, coeffs = self.plan(guide_line, record.index)
+        except ArmsCellError:
+            return
+        self.planned = trajectory
+        record.coeffs, record.guide_line, record.line_stamp = coeffs, np.array(guide_line), guide_stamp
+        record.x_start, record.x_end = trajectory.start[0], trajectory.end[0]
 
     def _acquire(self, t: float, links_intact: int, guide_line: np.ndarray | None, guide_stamp: float) -> None:
         if links_intact == 0:
@@ -221,6 +242,7 @@ class Supervisor:
             PassageRecord(
                 index=passage, depth=self.depth_of(passage), knife_height=trajectory.depth, coeffs=coeffs,
                 x_start=trajectory.start[0], x_end=trajectory.end[0], guide_line=np.array(guide_line), t_start=t,
+                line_stamp=guide_stamp,
             )
         )
         start = trajectory.start

@@ -7,10 +7,11 @@ travels as float64, so the graph and the in-process runner plan identical trajec
 Layout (index: meaning):
   0 step index k of the state it answers (t_k = k * dt)   1 phase code (Phase order)
   2 passage (1-based, 0 before the first)                  3 nominal depth z_k (m)
-  4 motion kind: 0 straight move, 1 passage                5 t0, start of the motion (s)
-  6 duration (s)
-  move:     7-9 p0, 10-12 p1 (m), 13-21 R0, 22-30 R1 (row-major)
-  passage:  7-9 [a0, a1, a2], 10 x_start, 11 x_end (m), 12 knife height (m)
+  4 pulling: 1 while a link holds and the run lasts, else 0
+  5 motion kind: 0 straight move, 1 passage                6 t0, start of the motion (s)
+  7 duration (s)
+  move:     8-10 p0, 11-13 p1 (m), 14-22 R0, 23-31 R1 (row-major)
+  passage:  8-10 [a0, a1, a2], 11 x_start, 12 x_end (m), 13 knife height (m)
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from arms_cell.supervisor.passages import Phase, Segment, Supervisor, hold_segme
 
 PHASES = list(Phase)
 MOVE, PASSAGE = 0, 1
-LAYOUT_LABEL = "arms_cell/supervisor_segment/v1"
+LAYOUT_LABEL = "arms_cell/supervisor_segment/v2"
 
 
 class SegmentDecodeError(ArmsCellError, ValueError):
@@ -43,6 +44,7 @@ class SupervisorTick:
     passage: int
     depth: float
     segment: Segment
+    pulling: bool = True  # the pulling arm pulls (False once the last link is cut, and at the end)
 
     @property
     def viewing_depth(self) -> float | None:
@@ -54,14 +56,8 @@ class SupervisorTick:
         """The run is over (separated, or failed)."""
         return self.phase in (Phase.DONE, Phase.FAILED)
 
-    @property
-    def pulling(self) -> bool:
-        """The pulling arm pulls until the run is over."""
-        return not self.finished
-
-
-def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment) -> list[float]:
-    head = [float(step), float(PHASES.index(phase)), float(passage), float(depth)]
+def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment, pulling: bool = True) -> list[float]:
+    head = [float(step), float(PHASES.index(phase)), float(passage), float(depth), float(pulling)]
     motion = segment.motion
     if isinstance(motion, LinearMove):
         body = [MOVE, segment.t0, motion.duration, *motion.p0, *motion.p1,
@@ -74,30 +70,30 @@ def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment
 
 def encode_decision(step: int, supervisor: Supervisor) -> list[float]:
     """The supervisor's decision at ``step``: its phase, passage (0 before the first), the
-    passage's nominal depth (0 before the first) and the knife's segment."""
+    passage's nominal depth (0 before the first), whether the pull goes on and the knife's segment."""
     passage = supervisor.passage_index
     depth = supervisor.depth_of(passage) if passage > 0 else 0.0
-    return encode(step, supervisor.phase, passage, depth, supervisor.segment)
+    return encode(step, supervisor.phase, passage, depth, supervisor.segment, supervisor.pulling)
 
 
 def decode(data: list[float] | np.ndarray) -> SupervisorTick:
     values = np.asarray(data, dtype=float)
-    if values.ndim != 1 or values.size < 7 or not np.all(np.isfinite(values)):
-        raise SegmentDecodeError(f"supervisor segment must be 7+ finite numbers, got {values.tolist()}")
-    phase_code, kind = int(values[1]), int(values[4])
+    if values.ndim != 1 or values.size < 8 or not np.all(np.isfinite(values)):
+        raise SegmentDecodeError(f"supervisor segment must be 8+ finite numbers, got {values.tolist()}")
+    phase_code, kind = int(values[1]), int(values[5])
     if not 0 <= phase_code < len(PHASES):
         raise SegmentDecodeError(f"unknown phase code {values[1]}")
     phase = PHASES[phase_code]
-    t0, duration = values[5], values[6]
-    if kind == MOVE and values.size == 31:
-        motion = LinearMove(values[7:10], values[10:13], values[13:22].reshape(3, 3),
-                            values[22:31].reshape(3, 3), duration)
-    elif kind == PASSAGE and values.size == 13:
-        motion = PassageTrajectory(values[7:10], values[10], values[11], values[12], duration)
+    t0, duration = values[6], values[7]
+    if kind == MOVE and values.size == 32:
+        motion = LinearMove(values[8:11], values[11:14], values[14:23].reshape(3, 3),
+                            values[23:32].reshape(3, 3), duration)
+    elif kind == PASSAGE and values.size == 14:
+        motion = PassageTrajectory(values[8:11], values[11], values[12], values[13], duration)
     else:
-        raise SegmentDecodeError(f"motion kind {values[4]} with {values.size} numbers is not a known layout")
+        raise SegmentDecodeError(f"motion kind {values[5]} with {values.size} numbers is not a known layout")
     return SupervisorTick(int(values[0]), phase, int(values[2]), float(values[3]),
-                          Segment(phase, float(t0), motion, int(values[2])))
+                          Segment(phase, float(t0), motion, int(values[2])), bool(values[4]))
 
 
 class TickDecoder:

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from arms_cell.config.camera import CameraParams
-from arms_cell.vision.guide_line import CuttingSurface, GuideLineSampling, GuideLineUnavailable, link_midpoints
+from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable, cutting_surface, link_midpoints
 
 
 def frame_index(t: float, rate_hz: float) -> int:
@@ -55,7 +55,7 @@ class Camera:
         Raises: GuideLineUnavailable when too few points remain (the frame still counts as taken).
         """
         self._last_frame = self._frame_index(t)
-        surface = CuttingSurface(nodes)
+        surface = cutting_surface(nodes)
         sampling = self.sampling
         if depth is None:
             line = surface.top_line(sampling, ceiling)

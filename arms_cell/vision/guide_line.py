@@ -4,6 +4,13 @@ The cutting surface is rebuilt as y = f(x, z) by linear interpolation over a Del
 triangulation of the nodes' (x, z) (scipy's equivalent of MATLAB's TriScatteredInterp), and
 the guide line is read off it either at its maximum height or at a given depth z.
 All coordinates are in the world frame, in metres.
+
+The endgame: when the intact links' nodes span no area in (x, z) (all at one height, e.g. only
+the table-level links are left, held on the table; or one or two links), there is no surface
+to interpolate, but the nodes still lie on the cutting surface: :func:`cutting_surface` then
+gives a :class:`CuttingCurve`, the polyline through them (a short straight piece through the
+highest node if they share one x), and the guide line is read off it, so the last passages are
+guided by the very links they must cut.
 """
 
 from __future__ import annotations
@@ -189,6 +196,60 @@ class CuttingSurface:
 
 #: Coordinate indices.
 _X, _Z = 0, 2
+
+
+class CuttingCurve:
+    """The cutting surface seen as a curve: the nodes (x, y, z) lie on one line in (x, z)
+    (e.g. all at one height, or too few for a triangle), so y and z are taken piecewise linear
+    in x through them; nodes sharing one x give the straight piece y = y_top, z = z_top over
+    x_top ± column_half_width through the highest of them."""
+
+    def __init__(self, nodes: NDArray[np.float64]) -> None:
+        """Args: nodes: (N, 3) finite positions (m, world), N ≥ 1."""
+        order = np.argsort(nodes[:, 0], kind="stable")
+        self._nodes = nodes[order]
+
+    @property
+    def nodes(self) -> NDArray[np.float64]:
+        """The nodes the curve goes through, ordered by x, (N, 3) (m)."""
+        return self._nodes
+
+    def _sampled(self, sampling: GuideLineSampling) -> NDArray[np.float64]:
+        nodes = self._nodes
+        if np.ptp(nodes[:, 0]) == 0.0:
+            top = nodes[np.argmax(nodes[:, 2])]
+            x = sampling.x_samples(top[0] - sampling.column_half_width, top[0] + sampling.column_half_width)
+            points = np.column_stack([x, np.full_like(x, top[1]), np.full_like(x, top[2])])
+        else:
+            x = sampling.x_samples(nodes[0, 0], nodes[-1, 0])
+            points = np.column_stack([x, np.interp(x, nodes[:, 0], nodes[:, 1]), np.interp(x, nodes[:, 0], nodes[:, 2])])
+        return _enough_points(points, sampling.min_points, "on the curve of the last links")
+
+    def top_line(self, sampling: GuideLineSampling, ceiling: float | None = None) -> NDArray[np.float64]:
+        """The curve sampled along x: it is its own top (``ceiling`` does not lower it: there is
+        nothing below to read); same contract as :meth:`CuttingSurface.top_line`."""
+        return self._sampled(sampling)
+
+    def line_at_depth(self, depth: float, sampling: GuideLineSampling) -> NDArray[np.float64]:
+        """The curve sampled along x if it passes through z = ``depth`` (m); else unavailable."""
+        z = self._nodes[:, 2]
+        if not z.min() <= depth <= z.max():
+            raise GuideLineUnavailable(0, sampling.min_points,
+                                       f"depth z = {depth} m is off the curve (z in [{z.min()}, {z.max()}] m)")
+        return self._sampled(sampling)
+
+
+def cutting_surface(nodes: ArrayLike) -> CuttingSurface | CuttingCurve:
+    """The surface through the intact links' nodes ((N, 3), m), or the curve through them when
+    they span no area in (x, z) (module docstring); GuideLineUnavailable if neither exists."""
+    try:
+        return CuttingSurface(nodes)
+    except GuideLineUnavailable as error:
+        points = np.asarray(nodes, dtype=float)
+        points = points[np.all(np.isfinite(points), axis=1)]
+        if len(points) == 0:
+            raise error from None
+        return CuttingCurve(points)
 
 
 def _enough_points(points: NDArray[np.float64], min_points: int, where: str) -> NDArray[np.float64]:
