@@ -83,14 +83,15 @@ def write_report(runs: list[Run], out: Path) -> Path:
     text += ["", "## Summary", ""]
     if any(run.summary for run in runs):
         text += [run_table(runs), "", "### Per passage", "",
-                 "Tracking error: distance in the x-y plane from the knife tip to the true guide line "
-                 "(the valley of the deformed object, from the simulation), during the cutting phase. "
+                 "Tracking error: distance in the x-y plane from the knife tip to the true valley (the "
+                 "midline of the current faces of the passage's level, from the simulation: "
+                 "arms_cell/sim/valley.py), during the cutting phase while a link holds. "
                  "Pulling force: the measured wrench along the pulling direction.", "", passage_table(runs)]
     else:
         text.append("No summary could be computed (see Problems met).")
     text += ["", "## Knife path in the x-y plane (paper Figs. 7 and 8)", "",
-             "Experiment 1 follows the trajectory interpolated from the guide line seen at each passage's "
-             "start; experiment 2 corrects it online from the camera (the paper's Fig. 8: the knife closer "
+             "Experiment 1 follows the trajectory interpolated from the guide line seen at the end of each "
+             "passage's descent; experiment 2 corrects it online from the camera (the paper's Fig. 8: the knife closer "
              "to the current guide line)."]
     text += _images(passages)
     text += ["", "## Pulling force and pulling-frame position (paper Fig. 9)"]
