@@ -168,3 +168,29 @@ def test_guide_y_at_uses_only_the_points_at_the_knifes_level() -> None:
     assert guide_y_at(line, 0.52) == pytest.approx((0.52, 0.196))
     assert guide_y_at(line, 0.52, 0.349, 0.005) is None
     assert guide_y_at(line, 0.45, 0.349, 0.005) == pytest.approx((0.45, 0.21))
+
+
+def test_when_the_pull_ends_the_pulling_arm_holds_where_it_is(cell_params) -> None:
+    """Pulled 5 cm out against a 2000 N/m piece, then the piece comes free and the pull ends:
+    the tool stays there (it does not drag the freed piece back to the attachment's start)."""
+    from arms_cell.cell.tasks import PullingArmTask
+    from arms_cell.supervisor.segment_codec import initial_tick
+
+    model = load_arm(cell_params.pulling_arm)
+    q = np.array(cell_params.pulling_arm.initial_posture)
+    v = np.zeros(7)
+    task = PullingArmTask(model, cell_params.pulling_controller, q)
+    rotation, start = model.tool_pose(q)
+    pulling = initial_tick(start, rotation)
+    ended = dataclasses.replace(pulling, pulling=False)
+    held = start
+    for k in range(int(2.5 / DT)):
+        position = model.tool_pose(q)[1]
+        free = k * DT >= 1.5
+        if k == int(1.5 / DT):
+            held = position.copy()
+        h = np.zeros(6) if free else np.concatenate([2000.0 * (position - start), np.zeros(3)])
+        q, v = step(model, q, v, task.command(q, v, h, ended if free else pulling).torque, wrench=h)
+    assert held[1] - start[1] == pytest.approx(0.05, abs=3e-3)
+    np.testing.assert_allclose(model.tool_pose(q)[1], held, atol=5e-3)
+    assert task.travel(held) == pytest.approx(held[1] - start[1])

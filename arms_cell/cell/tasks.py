@@ -50,12 +50,15 @@ class CuttingArmTask:
 
 
 class PullingArmTask:
-    """Impedance at the set force around the attachment pose, while the run lasts; then hold."""
+    """Impedance at the set force around the attachment pose while the supervisor says pull;
+    when the pull ends (the last link cut, or the run over), hold the tool where it is then
+    (not back at the attachment's start, which would drag the freed piece back)."""
 
     def __init__(self, model: ArmModel, params: PullingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.controller = ImpedanceController(model, params, q_rest)
         rotation, position = model.tool_pose(q_rest)
+        self.start = position  # the attachment's start, m
         self.reference = HoldTarget(position, rotation)
 
     @property
@@ -65,8 +68,10 @@ class PullingArmTask:
 
     def travel(self, tool_position: np.ndarray) -> float:
         """How far (m) the tool has gone along the pull from the attachment's start."""
-        return float((np.asarray(tool_position) - self.reference.position) @ self.direction)
+        return float((np.asarray(tool_position) - self.start) @ self.direction)
 
     def command(self, q: np.ndarray, v: np.ndarray, wrench: np.ndarray, tick: SupervisorTick) -> TorqueOutput:
+        if self.controller.pulling and not tick.pulling:
+            self.reference = HoldTarget(self.model.tool_pose(q)[1], self.reference.rotation)
         self.controller.pulling = tick.pulling
         return self.controller.torque(q, v, self.reference, wrench)
