@@ -30,31 +30,35 @@ class CuttingCommand:
 class CuttingArmTask:
     """Computed torque on the supervisor's segment, with the online correction while cutting."""
 
-    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray, dt: float) -> None:
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.controller = ComputedTorqueController(model, params, q_rest)
-        self.dt = dt
 
     def command(self, t: float, q: np.ndarray, v: np.ndarray, tick: SupervisorTick,
-                guide_line: np.ndarray | None) -> CuttingCommand:
+                guide_line: np.ndarray | None, stamp: float) -> CuttingCommand:
+        """Torques at time ``t`` (s) for the state (q, q_dot); ``guide_line`` is the latest
+        usable camera line (or None) and ``stamp`` (s) the time of its image."""
         state = self.model.state(q, v)
         target = tick.segment.sample(t)
         motion = tick.segment.motion
         if tick.phase is Phase.CUT and isinstance(motion, PassageTrajectory):
             direction = float(np.sign(motion.end[0] - motion.start[0]))
-            target = self.controller.corrected(target, state, guide_line, motion.planned_y_at, self.dt, direction)
+            target = self.controller.corrected(target, state, guide_line, stamp, motion.planned_y_at, t, direction)
         else:
             self.controller.correction.reset()
         return CuttingCommand(self.controller.torque(q, v, target, state), target, state.position)
 
 
 class PullingArmTask:
-    """Impedance at the set force around the attachment pose, while the run lasts; then hold."""
+    """Impedance at the set force around the attachment pose while the supervisor says pull;
+    when the pull ends (the last link cut, or the run over), hold the tool where it is then
+    (not back at the attachment's start, which would drag the freed piece back)."""
 
     def __init__(self, model: ArmModel, params: PullingControllerParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.controller = ImpedanceController(model, params, q_rest)
         rotation, position = model.tool_pose(q_rest)
+        self.start = position  # the attachment's start, m
         self.reference = HoldTarget(position, rotation)
 
     @property
@@ -64,8 +68,10 @@ class PullingArmTask:
 
     def travel(self, tool_position: np.ndarray) -> float:
         """How far (m) the tool has gone along the pull from the attachment's start."""
-        return float((np.asarray(tool_position) - self.reference.position) @ self.direction)
+        return float((np.asarray(tool_position) - self.start) @ self.direction)
 
     def command(self, q: np.ndarray, v: np.ndarray, wrench: np.ndarray, tick: SupervisorTick) -> TorqueOutput:
+        if self.controller.pulling and not tick.pulling:
+            self.reference = HoldTarget(self.model.tool_pose(q)[1], self.reference.rotation)
         self.controller.pulling = tick.pulling
         return self.controller.torque(q, v, self.reference, wrench)

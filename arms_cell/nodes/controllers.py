@@ -67,7 +67,7 @@ class ArmControllerNode(DrainingNode):
 class CuttingControllerNode(ArmControllerNode):
     def __init__(self) -> None:
         super().__init__("cutting_controller", "cutting_arm")
-        self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest, self.dt)
+        self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.error_pub = self.publisher(topics.TRACKING_ERROR)
         self.path_pub = self.publisher(topics.DESIRED_PATH)
@@ -85,9 +85,9 @@ class CuttingControllerNode(ArmControllerNode):
         return self.lines.ready_for(step)
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
-        line, _ = self.lines.line_for(step)
+        line, stamp = self.lines.line_for(step)
         t = step * self.dt
-        command = self.task.command(t, q, v, tick, line)
+        command = self.task.command(t, q, v, tick, line, stamp)
         stamp = convert.stamp_of_step(step, self.dt)
         if step % self.error_every == 0:
             self.error_pub.publish(convert.vector3_stamped(stamp, command.target.position - command.position))
