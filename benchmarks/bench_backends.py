@@ -28,8 +28,10 @@ FINER = {(13, 5, 4): (16, 6, 5), (16, 6, 5): (19, 7, 6)}
 
 
 def tissue_params(mesh: tuple[int, int, int]) -> TissueParams:
-    """The cell's tissue on this mesh (nodes per muscle along x, y, z)."""
-    return load_cell_params(assignments=[f"tissue.mesh.nodes_{axis}={n}" for axis, n in zip("xyz", mesh)]).tissue
+    """The cell's tissue on this mesh (nodes per muscle along x, y, z), its bottom only kept from
+    going below the table, as PyBullet's soft bodies can do (tissue.table_contact)."""
+    counts = [f"tissue.mesh.nodes_{axis}={n}" for axis, n in zip("xyz", mesh)]
+    return load_cell_params(assignments=[*counts, "tissue.table_contact=one_sided"]).tissue
 
 
 def main() -> None:

@@ -161,6 +161,8 @@
       gravity: 9.81
       # Coulomb friction coefficient mu with the table (number in [0, 10])
       table_friction: 0.3
+      # the muscles' bottom face on the table: held in its plane (two_sided, the paper's object), only kept from going below it (one_sided), or auto: two_sided on the lattice, one_sided on PyBullet's soft bodies (all they can do) (string one of ['auto', 'two_sided', 'one_sided'])
+      table_contact: auto
       geometry:
         # z of the table top (paper: 270 mm), m (number in [-1, 3])
         table_height: 0.27

@@ -181,7 +181,8 @@ def test_a_world_that_is_not_deformable_is_refused() -> None:
 
 @pytest.mark.slow
 def test_same_scenario_agrees_with_the_lattice() -> None:
-    """Pull at 100 N, cut the top links, hold: both backends on the 13 × 5 × 4 mesh.
+    """Pull at 100 N, cut the top links, hold: both backends on the 13 × 5 × 4 mesh, the bottom
+    only kept from going below the table (PyBullet's soft bodies cannot be held in its plane).
 
     Bounds: guide-line drift and valley opening within 25 %, grip travel within 40 %, the
     same links cut and none broken. They are the size of the discretisation error itself:
@@ -189,7 +190,7 @@ def test_same_scenario_agrees_with_the_lattice() -> None:
     this mesh and the default 16 × 6 × 5 (benchmarks/bench_backends.py); the backends
     differed by 11 %, 1 % and 22 % when measured.
     """
-    mesh = {"mesh": {"nodes_x": 13, "nodes_y": 5, "nodes_z": 4}}
+    mesh = {"mesh": {"nodes_x": 13, "nodes_y": 5, "nodes_z": 4}, "table_contact": "one_sided"}  # what PyBullet does
     lattice = run_cutting_scenario(LatticeTissue(tissue_params(mesh)))
     soft = run_cutting_scenario(BulletTissue(tissue_params({**mesh, "pybullet": {"settle_time": 0.3}})))
     assert soft.guide_line_drift_m == pytest.approx(lattice.guide_line_drift_m, rel=0.25)

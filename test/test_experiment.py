@@ -30,13 +30,12 @@ def experiment_2(experiment_2_cell) -> dict:
 
 @pytest.mark.slow
 def test_experiment_2_separates_the_muscles_level_by_level(experiment_2, experiment_2_cell) -> None:
-    """Five passages (Table II), passage k cutting the 16 links of level k; no damage before
-    the last passage (in the last, the piece held by its last links slides off: README)."""
+    """Five passages (Table II), passage k cutting the 16 links of level k, no muscle damage."""
     summary = experiment_2
     assert summary["outcome"] == "done" and summary["separated"]
     assert summary["links_cut"] == summary["links_total"] == 80
     assert summary["links_broken"] == 0
-    assert all(event.passage == 5 for event in experiment_2_cell.scene.tissue.damage.events)
+    assert summary["muscle_damage"] == 0
     assert [p["depth_m"] for p in summary["passages"]] == [0.35, 0.33, 0.31, 0.29, 0.27]
     assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
     scene = experiment_2_cell.scene

@@ -153,6 +153,10 @@ class TissueParams(ParamGroup):
                          "PyBullet's Neo-Hookean FEM soft bodies", choices=("lattice", "pybullet"))
     gravity: float = param(9.81, "gravity along -z, m/s^2", 0.0, 100.0)
     table_friction: float = param(0.3, "Coulomb friction coefficient mu with the table", 0.0, 10.0)
+    table_contact: str = param("auto", "the muscles' bottom face on the table: held in its plane (two_sided, the "
+                               "paper's object), only kept from going below it (one_sided), or auto: two_sided on the "
+                               "lattice, one_sided on PyBullet's soft bodies (all they can do)",
+                               choices=("auto", "two_sided", "one_sided"))
     geometry: GeometryParams = nested(GeometryParams)
     mesh: MeshParams = nested(MeshParams)
     material: MaterialParams = nested(MaterialParams)
@@ -161,6 +165,11 @@ class TissueParams(ParamGroup):
     cutting: CuttingParams = nested(CuttingParams)
     integration: IntegrationParams = nested(IntegrationParams)
     pybullet: BulletParams = nested(BulletParams)
+
+    def check(self) -> None:
+        if self.backend == "pybullet" and self.table_contact == "two_sided":
+            raise ConfigError("table_contact", self.table_contact,
+                              "auto or one_sided with backend pybullet (its soft bodies have no planar constraint)")
 
     @classmethod
     def default(cls) -> TissueParams:

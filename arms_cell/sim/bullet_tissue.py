@@ -149,6 +149,8 @@ class BulletTissue(TissueModel):
     (:func:`deformable_world`) and :meth:`step` steps it.
     """
 
+    holds_to_the_table_plane = False  # no planar constraint for soft-body nodes (module docstring)
+
     def __init__(self, params: TissueParams | None = None, dt: float = 1e-3,
                  client: BulletClient | None = None, table: int | None = None) -> None:
         p = params if params is not None else TissueParams.default()

@@ -21,7 +21,7 @@ share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), d
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -47,6 +47,9 @@ class TissueModel(ABC):
     those with ``_intact`` false.
     """
 
+    #: Whether the backend can hold the bottom face in the table's plane (``table_contact``).
+    holds_to_the_table_plane: ClassVar[bool] = True
+
     def __init__(self, params: TissueParams, mesh: LatticeMesh) -> None:
         self.params = params
         self.mesh = mesh
@@ -59,10 +62,11 @@ class TissueModel(ABC):
         self._index = {"A": np.arange(n_a).reshape(shape_a), "B": n_a + np.arange(self.n_nodes - n_a).reshape(shape_b)}
         self._fixed = np.zeros(self.n_nodes, dtype=bool)
         self._fixed[self._index["A"][:, 0, :].ravel()] = True
-        self._on_table = np.zeros(self.n_nodes, dtype=np.bool_)
-        for muscle in ("A", "B"):
-            self._on_table[self._index[muscle][:, :, 0].ravel()] = True
-        self._on_table &= ~self._fixed
+        self._on_table = np.zeros(self.n_nodes, dtype=np.bool_)  # held in the table's plane
+        if p.table_contact == "two_sided" or (p.table_contact == "auto" and self.holds_to_the_table_plane):
+            for muscle in ("A", "B"):
+                self._on_table[self._index[muscle][:, :, 0].ravel()] = True
+            self._on_table &= ~self._fixed
         self._faces = {"A": (self._index["A"][:, -1, :], -1), "B": (self._index["B"][:, 0, :], +1)}
 
         stride = (slice(None, None, p.aponeurosis.stride_x), slice(None, None, p.aponeurosis.stride_z))
