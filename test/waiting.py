@@ -23,6 +23,21 @@ def _timed_out(what: Description, timeout: float) -> AssertionError:
     return AssertionError(f"timed out after {timeout:g} s waiting for {text}")
 
 
+def _poll(predicate: Callable[[], T], pause: Callable[[float], Any], timeout: float, what: Description,
+          interval: float) -> T:
+    """Check ``predicate`` until it returns a true value (returned), calling ``pause(seconds)``
+    between the checks; AssertionError naming ``what`` once ``timeout`` seconds have passed."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            raise _timed_out(what, timeout)
+        pause(min(interval, remaining))  # the polling interval, bounded by the deadline
+
+
 def wait_until(predicate: Callable[[], T], timeout: float, what: Description,
                interval: float = 0.02) -> T:
     """Poll ``predicate`` every ``interval`` seconds until it returns a true value, and return it.
@@ -30,27 +45,11 @@ def wait_until(predicate: Callable[[], T], timeout: float, what: Description,
     Raises AssertionError naming ``what`` once ``timeout`` seconds have passed without it (the
     predicate may itself raise, e.g. when the process it waits on has exited).
     """
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        remaining = deadline - time.monotonic()
-        if remaining <= 0:
-            raise _timed_out(what, timeout)
-        time.sleep(min(interval, remaining))  # the polling interval, bounded by the deadline
+    return _poll(predicate, time.sleep, timeout, what, interval)
 
 
 def spin_until(executor: Any, predicate: Callable[[], T], timeout: float, what: Description,
                interval: float = 0.05) -> T:
     """As :func:`wait_until`, spinning the rclpy ``executor`` (its callbacks may make the
     predicate true) instead of sleeping between the checks."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        remaining = deadline - time.monotonic()
-        if remaining <= 0:
-            raise _timed_out(what, timeout)
-        executor.spin_once(timeout_sec=min(interval, remaining))
+    return _poll(predicate, lambda seconds: executor.spin_once(timeout_sec=seconds), timeout, what, interval)
