@@ -1,7 +1,7 @@
 """Real-time factor of the node graph (six processes, lockstep, bag recording) next to the
 in-process runner's, on the same configuration and the same stretch of simulated time, and
 where the time goes: for the in-process runner, per control period, the scene's step, each
-control law, the supervisor, the camera, the ground-truth error and the figures; for the
+control law, the supervisor, the camera, the true valley and the figures; for the
 graph, per process and per period, the wall time of its lean loop (arms_cell.nodes.base.LeanLoop)
 waiting for messages, taking them, computing, publishing and serving its services and
 timers, their sum (busy), and the CPU time of the whole process with its DDS threads, from
@@ -44,7 +44,7 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
     spent: dict[str, float] = {}
     parts = {"scene step": (cell.scene, "step"), "cutting law": (cell.cutting, "command"),
              "pulling law": (cell.pulling, "command"), "supervisor": (cell.supervisor, "update"),
-             "camera": (cell.camera, "capture_links"), "ground-truth error": (cell.scene, "true_guide_error"),
+             "camera": (cell.camera, "capture_links"), "true valley": (cell.scene, "valley_reading"),
              "figures": (cell.figures, "add")}
     for name, (owner, method) in parts.items():
         spent[name] = 0.0
