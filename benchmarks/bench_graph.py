@@ -6,7 +6,9 @@ graph, per process and per period, the wall time of its lean loop (arms_cell.nod
 waiting for messages, taking them, computing, publishing and serving its services and
 timers, their sum (busy), and the CPU time of the whole process with its DDS threads, from
 the counters each node logs at exit. Busy above CPU is time the process was ready but
-preempted (two cores, six processes and whatever else runs).
+preempted (two cores, six processes and whatever else runs). A second graph run without the
+3D viewer topics (/tf and the meat markers, ``sim.tf_period=0 sim.meat_markers=false``) prices
+what they cost.
 
     python benchmarks/bench_graph.py [--sim-time 4] [--domain 90] [--set NAME=VALUE ...] [--out DIR]
 
@@ -80,6 +82,18 @@ def breakdown(run: Path, periods: int) -> list[str]:
     return lines
 
 
+#: The 3D viewer topics off: what the second graph run leaves out.
+WITHOUT_VIEWERS = ["sim.tf_period=0", "sim.meat_markers=false"]
+
+
+def run_graph(run: Path, assignments: list[str], domain: int) -> dict:
+    """The launcher's summary of experiment 2 on the node graph with these parameters."""
+    sets = [arg for assignment in assignments for arg in ("--set", assignment)]
+    subprocess.run(["cell", "--experiment", "2", "--out", str(run), *sets, "--domain", str(domain)],
+                   check=False, capture_output=True, text=True)
+    return json.loads((run / "summary.json").read_text())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run")
@@ -96,10 +110,8 @@ def main() -> None:
         alone = cell.run()
         alone_wall = time.perf_counter() - start
         alone_factor, steps = alone["sim_time_s"] / alone_wall, cell.scene.step_index
-        sets = [arg for assignment in assignments for arg in ("--set", assignment)]
-        subprocess.run(["cell", "--experiment", "2", "--out", str(run), *sets, "--domain", str(args.domain)],
-                       check=False, capture_output=True, text=True)
-        graph = json.loads((run / "summary.json").read_text())
+        graph = run_graph(run, assignments, args.domain)
+        unseen = run_graph(Path(tmp) / "without_viewers", [*assignments, *WITHOUT_VIEWERS], args.domain)
         periods = int(round(graph["sim_time_s"] / cell.dt))
         print(f"simulated {alone['sim_time_s']:.2f} s of experiment 2 (1 kHz control); load average "
               f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
@@ -110,6 +122,9 @@ def main() -> None:
         print(f"node graph (6 processes, lockstep, bag): x{stepping:.2f} real time while stepping "
               f"(x{graph['real_time_factor']:.2f} over the launcher's {graph['wall_time_s']:.1f} s with start-up and stop)")
         print(f"graph / in-process: {stepping / alone_factor:.2f}")
+        print(f"the same graph without /tf and the meat markers: x{unseen['stepping_real_time_factor']:.2f} "
+              f"real time while stepping (the viewer topics cost "
+              f"{1 - stepping / unseen['stepping_real_time_factor']:.0%} of it)")
         print(f"graph: {1 / stepping:.3f} ms of wall time per 1 ms period; each node's lean loop (ms per period):")
         print("\n".join(breakdown(run, periods)))
 

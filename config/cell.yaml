@@ -45,6 +45,10 @@
       gui: false
       # sim time between link markers and status, s (number in [0.001, 10])
       marker_period: 0.1
+      # sim time between /tf messages (the arms' moving frames), s; 0: no /tf (number in [0, 10])
+      tf_period: 0.01
+      # publish the muscles' outer surfaces on /sim/meat_markers at the marker period (bool)
+      meat_markers: true
       # sim time between /clock messages, s (node clocks tick at this rate; the lockstep itself runs on message stamps) (number in [0.0001, 1])
       clock_period: 0.01
     lockstep:
@@ -248,8 +252,8 @@
     recorder:
       # bag directory to create (required); must not hold a bag (string)
       output: ''
-      # topics to record, from the cell's topic table (list of string one of ['/clock', '/cutting_arm/joint_states', '/pulling_arm/joint_states', '/cutting_arm/tool_pose', '/pulling_arm/tool_pose', '/pulling_arm/wrench', '/sim/link_nodes', '/sim/link_markers', '/sim/ground_truth', '/sim/events', '/sim/status', '/vision/guide_line', '/cutting_arm/effort_command', '/pulling_arm/effort_command', '/cutting_arm/desired_path', '/cutting_arm/tracking_error', '/supervisor/segment', '/supervisor/state'])
-      topics: [/clock, /cutting_arm/joint_states, /pulling_arm/joint_states, /cutting_arm/tool_pose, /pulling_arm/tool_pose, /pulling_arm/wrench, /sim/link_nodes, /sim/link_markers, /sim/ground_truth, /sim/events, /sim/status, /vision/guide_line, /cutting_arm/effort_command, /pulling_arm/effort_command, /cutting_arm/desired_path, /cutting_arm/tracking_error, /supervisor/segment, /supervisor/state]
+      # topics to record, from the cell's topic table (list of string one of ['/clock', '/cutting_arm/joint_states', '/pulling_arm/joint_states', '/cutting_arm/tool_pose', '/pulling_arm/tool_pose', '/pulling_arm/wrench', '/sim/link_nodes', '/sim/link_markers', '/sim/meat_markers', '/tf', '/tf_static', '/cutting_arm/robot_description', '/pulling_arm/robot_description', '/sim/ground_truth', '/sim/events', '/sim/status', '/vision/guide_line', '/vision/guide_line_marker', '/cutting_arm/effort_command', '/pulling_arm/effort_command', '/cutting_arm/desired_path', '/cutting_arm/desired_path_marker', '/cutting_arm/tracking_error', '/supervisor/segment', '/supervisor/state'])
+      topics: [/clock, /cutting_arm/joint_states, /pulling_arm/joint_states, /cutting_arm/tool_pose, /pulling_arm/tool_pose, /pulling_arm/wrench, /sim/link_nodes, /sim/link_markers, /sim/meat_markers, /tf, /tf_static, /cutting_arm/robot_description, /pulling_arm/robot_description, /sim/ground_truth, /sim/events, /sim/status, /vision/guide_line, /vision/guide_line_marker, /cutting_arm/effort_command, /pulling_arm/effort_command, /cutting_arm/desired_path, /cutting_arm/desired_path_marker, /cutting_arm/tracking_error, /supervisor/segment, /supervisor/state]
       # chunk compression (string one of ['zstd', 'lz4', 'none'])
       compression: zstd
       # keep-last depth of each subscription (integer in [1, inf])

@@ -7,6 +7,11 @@
       <mass value="1"/>
       <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="joint_1" type="revolute">
     <parent link="link_0"/>
@@ -22,6 +27,11 @@
       <mass value="4"/>
       <inertia ixx="0.0038166" ixy="0" ixz="0" iyy="0.0036" iyz="0" izz="0.0038166"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="link_1"/>
@@ -37,6 +47,11 @@
       <mass value="4"/>
       <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.044" iyz="0" izz="0.018"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
     <visual>
       <origin xyz="0 0.2 0" rpy="1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.06" length="0.4"/></geometry>
@@ -57,6 +72,11 @@
       <mass value="3"/>
       <inertia ixx="0.08" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.075"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="joint_4" type="revolute">
     <parent link="link_3"/>
@@ -72,6 +92,11 @@
       <mass value="2.7"/>
       <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.029" iyz="0" izz="0.01"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
     <visual>
       <origin xyz="0 -0.195 0" rpy="1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.06" length="0.39"/></geometry>
@@ -92,6 +117,11 @@
       <mass value="1.7"/>
       <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.018"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="joint_6" type="revolute">
     <parent link="link_5"/>
@@ -107,6 +137,11 @@
       <mass value="1.8"/>
       <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.0047" iyz="0" izz="0.0036"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="joint_7" type="revolute">
     <parent link="link_6"/>
@@ -122,6 +157,11 @@
       <mass value="0.3"/>
       <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>
+    </visual>
   </link>
   <joint name="gripper_tip_joint" type="fixed">
     <parent link="link_7"/>

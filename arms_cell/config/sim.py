@@ -20,6 +20,8 @@ class SimParams(ParamGroup):
     table_center_xy: tuple[float, ...] = param([0.40, 0.20], "table centre in the world, m", -2.0, 2.0, 2)
     gui: bool = param(False, "show the PyBullet window (sim node, experiment --gui)")
     marker_period: float = param(0.1, "sim time between link markers and status, s", 0.001, 10.0)
+    tf_period: float = param(0.01, "sim time between /tf messages (the arms' moving frames), s; 0: no /tf", 0.0, 10.0)
+    meat_markers: bool = param(True, "publish the muscles' outer surfaces on /sim/meat_markers at the marker period")
     clock_period: float = param(0.01, "sim time between /clock messages, s (node clocks tick at this rate;"
                                 " the lockstep itself runs on message stamps)", 0.0001, 1.0)
 

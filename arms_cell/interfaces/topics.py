@@ -28,6 +28,17 @@ LINK_NODES = Topic("/sim/link_nodes", "sensor_msgs/msg/PointCloud2", "camera rat
                    "nodes of the intact links, in pairs (the camera's raw input), float64 x y z")
 LINK_MARKERS = Topic("/sim/link_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",
                      "links (green intact, red cut) and the knife, for RViz/Foxglove")
+MEAT_MARKERS = Topic("/sim/meat_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",
+                     "the muscles' current outer surfaces: triangle lists, ns 'meat', id 0 muscle A, id 1 muscle B")
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "100 Hz",
+           "the arms' moving frames: <arm>/link_1 .. link_7 and the tool frames (knife_tip, gripper_tip), "
+           "each in its parent link")
+TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched",
+                  "the fixed frames: world -> table, world -> <arm>/link_0 (each arm's base)")
+CUTTING_DESCRIPTION = Topic("/cutting_arm/robot_description", "std_msgs/msg/String", "latched",
+                            "the cutting arm's URDF, links prefixed 'cutting_arm/' (for RViz's RobotModel, Foxglove)")
+PULLING_DESCRIPTION = Topic("/pulling_arm/robot_description", "std_msgs/msg/String", "latched",
+                            "the pulling arm's URDF, links prefixed 'pulling_arm/'")
 GROUND_TRUTH = Topic("/sim/ground_truth", "std_msgs/msg/Float64MultiArray", "1 kHz",
                      "per period: step, knife-to-true-valley error (m, NaN off the object), links intact, "
                      "pulling speed (m/s), damage events, links cut, links broken, torque clamps (cut, pull), "
@@ -49,8 +60,12 @@ CUTTING_COMMAND = Topic("/cutting_arm/effort_command", "sensor_msgs/msg/JointSta
                         "they answer")
 PULLING_COMMAND = Topic("/pulling_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
                         "joint torques of the pulling arm, stamped likewise")
+GUIDE_LINE_MARKER = Topic("/vision/guide_line_marker", "visualization_msgs/msg/Marker", "camera rate",
+                          "the guide line seen, as a line strip (deleted while none is seen)")
 DESIRED_PATH = Topic("/cutting_arm/desired_path", "nav_msgs/msg/Path", "per segment",
                      "the knife's planned motion of the current segment")
+DESIRED_PATH_MARKER = Topic("/cutting_arm/desired_path_marker", "visualization_msgs/msg/Marker", "per segment",
+                            "the knife's planned motion of the current segment, as a line strip")
 TRACKING_ERROR = Topic("/cutting_arm/tracking_error", "geometry_msgs/msg/Vector3Stamped", "100 Hz",
                        "knife position error to its (corrected) set point, m")
 SEGMENT = Topic("/supervisor/segment", "std_msgs/msg/Float64MultiArray", "1 kHz",
@@ -59,8 +74,9 @@ SUPERVISOR_STATE = Topic("/supervisor/state", "diagnostic_msgs/msg/DiagnosticArr
                          "phase, passage, depth, links intact, failure reason")
 
 ALL_TOPICS = [CLOCK, CUTTING_JOINTS, PULLING_JOINTS, KNIFE_POSE, GRIPPER_POSE, WRENCH, LINK_NODES,
-              LINK_MARKERS, GROUND_TRUTH, SIM_EVENTS, SIM_STATUS, GUIDE_LINE, CUTTING_COMMAND, PULLING_COMMAND,
-              DESIRED_PATH, TRACKING_ERROR, SEGMENT, SUPERVISOR_STATE]
+              LINK_MARKERS, MEAT_MARKERS, TF, TF_STATIC, CUTTING_DESCRIPTION, PULLING_DESCRIPTION, GROUND_TRUTH,
+              SIM_EVENTS, SIM_STATUS, GUIDE_LINE, GUIDE_LINE_MARKER, CUTTING_COMMAND, PULLING_COMMAND, DESIRED_PATH,
+              DESIRED_PATH_MARKER, TRACKING_ERROR, SEGMENT, SUPERVISOR_STATE]
 
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state

@@ -20,6 +20,8 @@ from arms_cell.resources import share_path
 
 # A tool is a thin body; its inertia is that of a 1 cm radius rod along z_7.
 TOOL_ROD_RADIUS = 0.01
+# Viewers see each link as a sphere at its joint (plus a cylinder along its offset), m.
+HOUSING_RADIUS = 0.06
 
 
 def _vec(values: np.ndarray) -> str:
@@ -50,6 +52,15 @@ def _visual_capsule(length: float, radius: float, along: np.ndarray) -> str:
     )
 
 
+def _visual_sphere(radius: float) -> str:
+    """A sphere at the frame origin: the joint housing (for viewers only)."""
+    return (
+        f'    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        f'      <geometry><sphere radius="{radius}"/></geometry>\n'
+        f'      <material name="lwr_orange"><color rgba="1.0 0.5 0.0 1.0"/></material>\n    </visual>\n'
+    )
+
+
 def urdf_text(arm: ArmDescription, tool: Tool) -> str:
     """The URDF of one LWR carrying ``tool``."""
     out = [
@@ -58,6 +69,7 @@ def urdf_text(arm: ArmDescription, tool: Tool) -> str:
         f'<robot name="lwr4_{tool.name}">\n',
         '  <link name="link_0">\n'
         + _inertial(1.0, np.zeros(3), np.eye(3) * 1e-3)
+        + _visual_sphere(HOUSING_RADIUS)
         + "  </link>\n",
     ]
     for j in range(N_JOINTS):
@@ -80,7 +92,8 @@ def urdf_text(arm: ArmDescription, tool: Tool) -> str:
         out.append(
             f'  <link name="link_{j + 1}">\n'
             + _inertial(link.mass, link.com, link.inertia)
-            + _visual_capsule(next_r, 0.06, next_along)
+            + _visual_sphere(HOUSING_RADIUS)
+            + _visual_capsule(next_r, HOUSING_RADIUS, next_along)
             + "  </link>\n"
         )
     rod = tool.mass * (3 * TOOL_ROD_RADIUS**2 + tool.r7**2) / 12.0

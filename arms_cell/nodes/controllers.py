@@ -11,6 +11,7 @@ import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker
 
 from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
 from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
@@ -23,6 +24,8 @@ from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.supervisor.segment_codec import SupervisorTick
 
 TRACKING_ERROR_PERIOD = 0.01  # s of sim time between tracking errors (100 Hz)
+PATH_COLOUR = (1.0, 0.85, 0.1, 1.0)  # the knife's planned path, in viewers
+PATH_WIDTH = 0.002  # m
 
 
 class ArmControllerNode(DrainingNode):
@@ -71,6 +74,7 @@ class CuttingControllerNode(ArmControllerNode):
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.error_pub = self.publisher(topics.TRACKING_ERROR)
         self.path_pub = self.publisher(topics.DESIRED_PATH)
+        self.path_marker_pub = self.publisher(topics.DESIRED_PATH_MARKER)
         self.shown_segment: tuple | None = None
         self.error_every = max(1, int(round(TRACKING_ERROR_PERIOD / self.dt)))
         self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
@@ -96,7 +100,10 @@ class CuttingControllerNode(ArmControllerNode):
             self.shown_segment = key
             motion = tick.segment
             times = np.linspace(motion.t0, motion.t_end, 50)
-            self.path_pub.publish(convert.path(stamp, np.array([motion.sample(s).position for s in times])))
+            planned = np.array([motion.sample(s).position for s in times])
+            self.path_pub.publish(convert.path(stamp, planned))
+            self.path_marker_pub.publish(convert.marker(stamp, "desired_path", 0, Marker.LINE_STRIP, planned,
+                                                        PATH_COLOUR, width=PATH_WIDTH))
         return command.output.torque
 
 

@@ -6,13 +6,16 @@ import numpy as np
 import pinocchio as pin
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3, Vector3Stamped, Wrench, WrenchStamped
+from geometry_msgs.msg import (Point, Pose, PoseStamped, Quaternion, Transform, TransformStamped, Vector3,
+                               Vector3Stamped, Wrench, WrenchStamped)
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState, PointCloud2, PointField
-from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
+from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
+from arms_cell.model.frames import FrameTransform
 from arms_cell.sim.cutting import BreakEvent, CutEvent, DamageEvent
 
 WORLD_FRAME = "world"
@@ -39,13 +42,27 @@ def joint_state(stamp: Time, names: list[str], q=None, v=None, effort=None) -> J
     return msg
 
 
-def pose_stamped(stamp: Time, rotation: np.ndarray, position: np.ndarray) -> PoseStamped:
+def quaternion(rotation: np.ndarray) -> Quaternion:
     quat = pin.Quaternion(np.asarray(rotation, dtype=float))
-    return PoseStamped(
-        header=header(stamp),
-        pose=Pose(position=Point(x=float(position[0]), y=float(position[1]), z=float(position[2])),
-                  orientation=Quaternion(x=quat.x, y=quat.y, z=quat.z, w=quat.w)),
-    )
+    return Quaternion(x=quat.x, y=quat.y, z=quat.z, w=quat.w)
+
+
+def point(p: np.ndarray) -> Point:
+    return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+
+
+def pose_stamped(stamp: Time, rotation: np.ndarray, position: np.ndarray) -> PoseStamped:
+    return PoseStamped(header=header(stamp), pose=Pose(position=point(position), orientation=quaternion(rotation)))
+
+
+def tf_message(stamp: Time, transforms: list[FrameTransform]) -> TFMessage:
+    """tf2_msgs/TFMessage of frame edges (each child's pose in its parent)."""
+    return TFMessage(transforms=[
+        TransformStamped(header=header(stamp, t.parent), child_frame_id=t.child,
+                         transform=Transform(translation=Vector3(x=float(t.translation[0]), y=float(t.translation[1]),
+                                                                 z=float(t.translation[2])),
+                                             rotation=quaternion(t.rotation)))
+        for t in transforms])
 
 
 def wrench_stamped(stamp: Time, wrench: np.ndarray, frame: str = WORLD_FRAME) -> WrenchStamped:
@@ -71,7 +88,7 @@ def path(stamp: Time, points: np.ndarray | None) -> Path:
     msg = Path(header=header(stamp))
     for p in ([] if points is None else points):
         pose = PoseStamped(header=header(stamp))
-        pose.pose.position = Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+        pose.pose.position = point(p)
         pose.pose.orientation.w = 1.0
         msg.poses.append(pose)
     return msg
@@ -117,17 +134,37 @@ def diagnostic_array(stamp: Time, statuses: list[DiagnosticStatus]) -> Diagnosti
     return DiagnosticArray(header=header(stamp), status=statuses)
 
 
+def marker(stamp: Time, ns: str, marker_id: int, kind: int, points: np.ndarray | None,
+           rgba: tuple[float, float, float, float], width: float = 1.0) -> Marker:
+    """A marker in the world frame through (M, 3) ``points`` (m): lines of ``width`` (m), or
+    triangles at scale 1; None deletes the marker (ns, id)."""
+    msg = Marker(header=header(stamp), ns=ns, id=marker_id, type=kind,
+                 action=Marker.DELETE if points is None else Marker.ADD)
+    msg.pose.orientation.w = 1.0
+    msg.scale.x = msg.scale.y = msg.scale.z = width
+    msg.color = ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+    if points is not None:
+        msg.points = [point(p) for p in points]
+    return msg
+
+
+#: Colours of the muscles in /sim/meat_markers: A (fixed) darker, B (pulled) lighter.
+MUSCLE_COLOURS = {"A": (0.62, 0.12, 0.14, 1.0), "B": (0.85, 0.36, 0.36, 1.0)}
+
+
 def link_markers(stamp: Time, link_ends: np.ndarray, intact: np.ndarray) -> MarkerArray:
     """Line lists of the aponeurosis links ((L, 2, 3) ends, m): intact green, cut red."""
-    array = MarkerArray()
-    for ns, mask, rgb in (("intact_links", intact, (0.1, 0.8, 0.1)), ("cut_links", ~intact, (0.9, 0.1, 0.1))):
-        marker = Marker(header=header(stamp), ns=ns, id=0, type=Marker.LINE_LIST, action=Marker.ADD)
-        marker.scale.x = 0.001
-        marker.color.r, marker.color.g, marker.color.b, marker.color.a = (*rgb, 1.0)
-        marker.pose.orientation.w = 1.0
-        marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in link_ends[mask].reshape(-1, 3)]
-        array.markers.append(marker)
-    return array
+    return MarkerArray(markers=[
+        marker(stamp, ns, 0, Marker.LINE_LIST, link_ends[mask].reshape(-1, 3), (*rgb, 1.0), width=0.001)
+        for ns, mask, rgb in (("intact_links", intact, (0.1, 0.8, 0.1)), ("cut_links", ~intact, (0.9, 0.1, 0.1)))])
+
+
+def meat_markers(stamp: Time, surfaces: dict[str, np.ndarray]) -> MarkerArray:
+    """Triangle lists of the muscles' surfaces ({"A": (T, 3, 3) triangle corners, m, ...}):
+    ns "meat", id 0 for A and 1 for B, one colour each."""
+    return MarkerArray(markers=[
+        marker(stamp, "meat", i, Marker.TRIANGLE_LIST, triangles.reshape(-1, 3), MUSCLE_COLOURS[muscle])
+        for i, (muscle, triangles) in enumerate(sorted(surfaces.items()))])
 
 
 def event_statuses(cuts: list[CutEvent], breaks: list[BreakEvent], damage: list[DamageEvent]) -> list[DiagnosticStatus]:

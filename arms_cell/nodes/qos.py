@@ -8,7 +8,9 @@ publisher had matched the controllers, and a volatile tick 0 was then lost to th
 of them gets the writer's history. The other topics (clock, poses, markers, status, events,
 desired path, tracking error, supervisor state) are volatile: nothing waits on them, and a
 viewer joining late (``ros2 topic echo`` matches the publisher's durability) sees the
-present, not a replay of the last thousand messages. The sim starts time only once its
+present, not a replay of the last thousand messages. The latched topics (/tf_static and the
+robot descriptions, published once) keep their one message for every late reader, as tf2's
+static broadcaster and robot_state_publisher do: transient-local, depth 1. The sim starts time only once its
 publishers have matched every subscriber known to the graph, the recorder's included.
 """
 
@@ -23,13 +25,17 @@ LOCKSTEP_TOPICS = frozenset(t.name for t in (
     topics.CUTTING_JOINTS, topics.PULLING_JOINTS, topics.WRENCH, topics.GROUND_TRUTH, topics.LINK_NODES,
     topics.GUIDE_LINE, topics.CUTTING_COMMAND, topics.PULLING_COMMAND, topics.SEGMENT))
 
-
+#: Published once, kept for late readers.
+LATCHED_TOPICS = frozenset(t.name for t in (topics.TF_STATIC, topics.CUTTING_DESCRIPTION, topics.PULLING_DESCRIPTION))
 
 
 def qos_of(topic: str, depth: int = LOCKSTEP_DEPTH) -> QoSProfile:
     """The QoS every node of the cell uses on ``topic`` (the recorder with its own depth):
-    transient-local for the lockstep topics, volatile for the others."""
-    durability = DurabilityPolicy.TRANSIENT_LOCAL if topic in LOCKSTEP_TOPICS else DurabilityPolicy.VOLATILE
+    transient-local for the lockstep topics, and depth 1 for the latched ones, volatile for the others."""
+    if topic in LATCHED_TOPICS:
+        depth = 1
+    durability = (DurabilityPolicy.TRANSIENT_LOCAL if topic in LOCKSTEP_TOPICS | LATCHED_TOPICS
+                  else DurabilityPolicy.VOLATILE)
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=durability)
 

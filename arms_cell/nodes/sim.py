@@ -18,6 +18,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
@@ -29,6 +30,7 @@ from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
 from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
@@ -37,6 +39,8 @@ from arms_cell.sim.scene import Scene
 #: Which node sends each arm's commands, and on which topic.
 COMMAND_SOURCES = {"cutting_arm": ("cutting_controller", topics.CUTTING_COMMAND),
                    "pulling_arm": ("pulling_controller", topics.PULLING_COMMAND)}
+DESCRIPTION_TOPICS = {"cutting_arm": topics.CUTTING_DESCRIPTION, "pulling_arm": topics.PULLING_DESCRIPTION}
+TABLE_FRAME = "table"
 TOOL_POSE_PERIOD = 0.01  # s of sim time between tool poses (100 Hz)
 
 
@@ -59,6 +63,10 @@ class SimNode(DrainingNode):
         self.nodes_pub = pub(topics.LINK_NODES)
         self.marker_pub = pub(topics.LINK_MARKERS)
         self.status_pub = pub(topics.SIM_STATUS)
+        self.meat_pub = pub(topics.MEAT_MARKERS)
+        self.tf_pub = pub(topics.TF)
+        self.frames = {arm: ArmFrames(self.scene.models[arm], f"{arm}/") for arm in ARM_NAMES}
+        self.publish_fixed_frames()
         for arm, (_, topic) in COMMAND_SOURCES.items():
             self.subscribe(JointState, topic.name, lambda msg, a=arm: self.on_command(a, msg))
         self.decisions = follow_supervisor(self, self.params)
@@ -74,6 +82,8 @@ class SimNode(DrainingNode):
         self.pose_every = max(1, int(round(TOOL_POSE_PERIOD / self.dt)))
         self.clock_every = max(1, int(round(self.params.sim.clock_period / self.dt)))
         self.marker_every = max(1, int(round(self.params.sim.marker_period / self.dt)))
+        tf_period = self.params.sim.tf_period
+        self.tf_every = max(1, int(round(tf_period / self.dt))) if tf_period > 0 else None
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -81,7 +91,7 @@ class SimNode(DrainingNode):
 
     def reset_periodic(self) -> None:
         """The next steps with tool poses and markers are the current one; no event shown yet."""
-        self.next_marker_step = self.next_pose_step = self.scene.step_index
+        self.next_marker_step = self.next_pose_step = self.next_tf_step = self.scene.step_index
         self.events_shown = (0, 0, 0)
 
     # -- lockstep ---------------------------------------------------------------------------
@@ -180,12 +190,34 @@ class SimNode(DrainingNode):
             self.next_pose_step = k + self.pose_every
             for arm, reading in readings.items():
                 self.pose_pubs[arm].publish(convert.pose_stamped(stamp, reading.tool_rotation, reading.tool_position))
+        if self.tf_every is not None and k >= self.next_tf_step:
+            self.next_tf_step = k + self.tf_every
+            self.tf_pub.publish(convert.tf_message(
+                stamp, [edge for arm, reading in readings.items() for edge in self.frames[arm].moving(reading.q)]))
         self.publish_events(stamp)
         if k >= self.next_marker_step:
             self.next_marker_step = k + self.marker_every
-            self.marker_pub.publish(convert.link_markers(stamp, scene.tissue.link_endpoints(), scene.tissue.intact))
+            tissue = scene.tissue
+            self.marker_pub.publish(convert.link_markers(stamp, tissue.link_endpoints(), tissue.intact))
+            if self.params.sim.meat_markers:
+                x = tissue.positions
+                self.meat_pub.publish(convert.meat_markers(
+                    stamp, {m: x[tissue.surface_triangles(m)] for m in ("A", "B")}))
             self.status_pub.publish(self.status(stamp))
         self.waiting_since = time.monotonic()
+
+    def publish_fixed_frames(self) -> None:
+        """Once, latched: /tf_static (world -> table top centre, world -> each arm's base) and
+        each arm's robot description."""
+        sim = self.params.sim
+        table = FrameTransform(WORLD_FRAME, TABLE_FRAME, np.eye(3),
+                               np.array([*sim.table_center_xy, self.params.tissue.geometry.table_height]))
+        edges = [table] + [self.frames[arm].static() for arm in ARM_NAMES]
+        self.latched_pubs = {topic.name: self.publisher(topic) for topic in (topics.TF_STATIC,
+                                                                             *DESCRIPTION_TOPICS.values())}
+        self.latched_pubs[topics.TF_STATIC.name].publish(convert.tf_message(convert.stamp_of_step(0, self.dt), edges))
+        for arm, topic in DESCRIPTION_TOPICS.items():
+            self.latched_pubs[topic.name].publish(String(data=self.frames[arm].description()))
 
     def publish_events(self, stamp) -> None:
         """The cut, break and damage events logged since the last state, one status each."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from sensor_msgs.msg import PointCloud2
+from visualization_msgs.msg import Marker
 
 from arms_cell.cell.timing import StepHistory
 from arms_cell.interfaces import topics
@@ -19,6 +20,9 @@ from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.vision.camera import Camera
+
+LINE_COLOUR = (0.1, 0.5, 1.0, 1.0)  # the guide line seen, in viewers
+LINE_WIDTH = 0.002  # m
 
 
 class VisionNode(DrainingNode):
@@ -30,6 +34,7 @@ class VisionNode(DrainingNode):
         self.snapshots: StepHistory[np.ndarray] = StepHistory(keep=64)
         self.pending: list[int] = []
         self.line_pub = self.publisher(topics.GUIDE_LINE)
+        self.marker_pub = self.publisher(topics.GUIDE_LINE_MARKER)
         self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
         self.decisions = follow_supervisor(self, self.params)
 
@@ -50,7 +55,10 @@ class VisionNode(DrainingNode):
                                              self.decisions.used_at(step).viewing_depth)
             if line is None:
                 self.get_logger().info(f"no guide line at step {step}", throttle_duration_sec=2.0)
-            self.line_pub.publish(convert.path(convert.stamp_of_step(step, self.dt), line))
+            stamp = convert.stamp_of_step(step, self.dt)
+            self.line_pub.publish(convert.path(stamp, line))
+            self.marker_pub.publish(convert.marker(stamp, "guide_line", 0, Marker.LINE_STRIP, line, LINE_COLOUR,
+                                                   width=LINE_WIDTH))
 
 
 def main(args: list[str] | None = None) -> None:

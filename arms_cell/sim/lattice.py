@@ -127,6 +127,28 @@ def lumped_masses(grid: np.ndarray, density: float) -> np.ndarray:
     return _spread(density * volume / 8.0, (0, 1, 2)).ravel()
 
 
+def boundary_triangles(index: np.ndarray) -> np.ndarray:
+    """(T, 3) node indices of the triangles of a structured grid's six faces.
+
+    ``index`` (nx, ny, nz) holds the node numbers of a grid whose positions increase with each
+    index. Every quad (i, j), (i+1, j), (i+1, j+1), (i, j+1) of a face in its axes (b, c) is
+    split into two triangles, wound so that their normals point out of the grid: the winding
+    (b, c) has normal e_b × e_c = +e_a when (a, b, c) is cyclic, so it is reversed on the faces
+    where that is inward. For (nx, ny, nz) nodes there are 4 [(nx−1)(ny−1) + (nx−1)(nz−1) +
+    (ny−1)(nz−1)] triangles.
+    """
+    triangles = []
+    for axis, (b, c) in _OTHER_AXES.items():
+        cyclic = (axis, b, c) in ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        for end, side in ((0, -1), (-1, +1)):
+            face = np.take(index, end, axis=axis)  # (n_b, n_c), b < c
+            q00, q10, q11, q01 = face[:-1, :-1], face[1:, :-1], face[1:, 1:], face[:-1, 1:]
+            pair = np.concatenate([np.stack([q00, q10, q11], axis=-1).reshape(-1, 3),
+                                   np.stack([q00, q11, q01], axis=-1).reshape(-1, 3)])
+            triangles.append(pair if (side > 0) == cyclic else pair[:, [0, 2, 1]])
+    return np.concatenate(triangles)
+
+
 def build_lattice(grid: np.ndarray, young_modulus: float) -> Lattice:
     """Edge and face-diagonal springs of a structured (nx, ny, nz, 3) grid, calibrated to E (Pa, ν = 1/4).
 

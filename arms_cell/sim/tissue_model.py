@@ -28,7 +28,7 @@ import numpy as np
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.sim.cutting import BreakEvent, CutEvent, MuscleDamageDetector, links_cut_along
-from arms_cell.sim.lattice import LatticeMesh, lumped_masses, muscle_grids
+from arms_cell.sim.lattice import LatticeMesh, boundary_triangles, lumped_masses, muscle_grids
 
 
 class TissueDivergedError(ArmsCellError, FloatingPointError):
@@ -209,6 +209,11 @@ class TissueModel(ABC):
     def face_positions(self, muscle: str) -> np.ndarray:
         """Current positions of a muscle's cutting-face nodes, (nodes_x, nodes_z, 3), m."""
         return self._x[self._faces[muscle][0]]
+
+    def surface_triangles(self, muscle: str) -> np.ndarray:
+        """(T, 3) node indices of muscle "A" or "B"'s outer surface (its grid's six faces, normals
+        outward at rest); :attr:`positions` gives the current triangles."""
+        return boundary_triangles(self._index[muscle])
 
     @property
     def link_nodes(self) -> np.ndarray:
