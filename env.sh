@@ -7,10 +7,17 @@ if [ ! -x "$ARMS_CELL_ROOT/.venv/bin/python" ]; then
 fi
 . "$ARMS_CELL_ROOT/.venv/bin/activate"
 # The ROS wheels keep message definitions and an ament index in the venv prefix; colcon
-# installs arms_cell (executables in lib/arms_cell, share data, ament index) into install/.
+# installs arms_cell (executables in lib/arms_cell, share data, ament index) into install/,
+# and tf2_msgs where `make setup` built it (its C type supports in install/lib, which
+# install/setup.sh puts on LD_LIBRARY_PATH; the wheels find their own libraries themselves).
 if [ -f "$ARMS_CELL_ROOT/install/setup.sh" ]; then
     COLCON_CURRENT_PREFIX="$ARMS_CELL_ROOT/install" . "$ARMS_CELL_ROOT/install/setup.sh"
 fi
+# colcon's hooks leave an empty entry (the current directory, to the loader) when they start
+# LD_LIBRARY_PATH: drop it.
+case "${LD_LIBRARY_PATH:-}" in
+    *:) export LD_LIBRARY_PATH="${LD_LIBRARY_PATH%:}" ;;
+esac
 case ":${AMENT_PREFIX_PATH:-}:" in
     *":$VIRTUAL_ENV:"*) ;;
     *) export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$VIRTUAL_ENV" ;;
