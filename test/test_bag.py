@@ -22,7 +22,8 @@ import rclpy
 import yaml
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3, Wrench, WrenchStamped
+from geometry_msgs.msg import (Point, Pose, PoseStamped, Quaternion, Transform, TransformStamped, Vector3, Wrench,
+                               WrenchStamped)
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Path as PathMsg
@@ -31,7 +32,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability, QosHistory, QosReliability
-from rosbags.typesys import get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
@@ -386,6 +387,29 @@ def test_definitions_found_with_and_without_ament_prefix_path(
     assert interface_prefixes() == (overlay, Path(sys.prefix))
     assert message_definition("std_msgs/msg/Header") == "uint32 seq\n"  # the overlay wins
 
+
+
+def test_tf_message_schema_from_its_installed_definition(tmp_path: Path) -> None:
+    """tf2_msgs/msg/TFMessage (the environment's, or the one `make setup` builds into install/)
+    is found through AMENT_PREFIX_PATH, and a bag of it reads back with rosbags."""
+    from ament_index_python.packages import get_package_share_directory
+    from tf2_msgs.msg import TFMessage
+
+    sections = _sections(message_definition("tf2_msgs/msg/TFMessage"))
+    share = Path(get_package_share_directory("tf2_msgs"))
+    assert sections[0][1] == (share / "msg" / "TFMessage.msg").read_text()
+    assert [name for name, _ in sections[1:]] == [
+        "geometry_msgs/TransformStamped", "geometry_msgs/Transform", "geometry_msgs/Quaternion",
+        "geometry_msgs/Vector3", "std_msgs/Header", "builtin_interfaces/Time"]
+    message = TFMessage(transforms=[TransformStamped(
+        header=_stamp(0), child_frame_id="knife", transform=Transform(
+            translation=Vector3(x=0.5, y=0.1, z=0.35), rotation=Quaternion(x=0.0, y=1.0, z=0.0, w=0.0)))])
+    bag = _write(tmp_path / "tf", [Sample("/tf", "tf2_msgs/msg/TFMessage", message, serialize_message(message), T0)])
+    with AnyReader([bag]) as reader:  # checks the schema against the channel's RIHS01 hash
+        [(connection, _, raw)] = list(reader.messages())
+        assert connection.msgtype == "tf2_msgs/msg/TFMessage"
+        assert connection.digest == get_typestore(Stores.ROS2_JAZZY).hash_rihs01("tf2_msgs/msg/TFMessage")
+        assert_same(message, reader.deserialize(raw, connection.msgtype))
 
 # --- damaged bags and crashes ---------------------------------------------------------------
 

@@ -1,15 +1,24 @@
-"""After `make setup`: every executable is where `ros2 run arms_cell <exe>` looks for it."""
+"""After `make setup`: every executable is where `ros2 run arms_cell <exe>` looks for it, and
+tf2_msgs (the environment's, or the one `make setup` builds from resource/tf2_msgs) works."""
 
 from __future__ import annotations
 
 import ast
+import json
 import os
 import subprocess
+import sys
+import textwrap
 from pathlib import Path
+from typing import Any
 
 import pytest
 
+from arms_cell.launch import node_environment
+
 ROOT = Path(__file__).resolve().parents[1]
+#: The ROS domain of the tf2_msgs tests (the other tests' domains: 7, 61-64, 69, 71-74, 81, 91-95).
+TF_DOMAIN = 67
 
 
 def declared_executables() -> dict[str, str]:
@@ -64,3 +73,120 @@ def test_model_check_reports_a_bad_parameter(prefix: Path, tmp_path: Path) -> No
     result = subprocess.run([str(exe), "--params-file", str(params)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert "cutting_arm.base_position" in result.stderr and "[-2, 2]" in result.stderr
+
+
+# --- tf2_msgs --------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def tf_message() -> type:
+    """tf2_msgs/msg/TFMessage, or a failure saying where it should have come from."""
+    try:
+        from tf2_msgs.msg import TFMessage
+    except ImportError as error:
+        pytest.fail(f"tf2_msgs is not importable ({error}): `make setup` builds it, `. ./env.sh` finds it")
+    return TFMessage
+
+
+def test_tf2_msgs_imports_with_its_definition(tf_message: type) -> None:
+    from ament_index_python.packages import get_package_share_directory
+
+    assert tf_message.get_fields_and_field_types() == {"transforms": "sequence<geometry_msgs/TransformStamped>"}
+    definition = Path(get_package_share_directory("tf2_msgs")) / "msg" / "TFMessage.msg"
+    assert "geometry_msgs/TransformStamped[] transforms" in definition.read_text()
+
+
+def test_tf2_msgs_type_hash_is_jazzys(tf_message: type) -> None:
+    """The hash the middleware announces for TFMessage (from its C type support) is the real
+    Jazzy tf2_msgs', as rosbags computes it from its own copy of Jazzy's definitions."""
+    import rclpy
+    from rosbags.typesys import Stores, get_typestore
+
+    from arms_cell.bag import type_description_hash
+
+    jazzy = get_typestore(Stores.ROS2_JAZZY).hash_rihs01("tf2_msgs/msg/TFMessage")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=TF_DOMAIN)
+    try:
+        node = rclpy.create_node("test_tf2_msgs_hash", context=context)
+        node.create_publisher(tf_message, "/test_install/tf", 1)
+        announced = [str(info.topic_type_hash) for info in node.get_publishers_info_by_topic("/test_install/tf")
+                     if info.node_name == "test_tf2_msgs_hash"]
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert announced == [jazzy]
+    assert type_description_hash("tf2_msgs/msg/TFMessage") == jazzy  # the TFMessage.json rosidl installed
+
+
+#: Two transforms as [frame_id, child_frame_id, sec, nanosec, translation, rotation (x, y, z, w)].
+TRANSFORMS = [["world", "cutting_arm/base", 12, 500_000_000, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]],
+              ["world", "pulling_arm/base", 12, 500_000_000, [0.0, 0.4, 0.0], [0.0, 0.0, 0.7071, 0.7071]]]
+
+#: Publishes TRANSFORMS (argv[1], JSON) once on /tf_static as tf2 does (reliable, transient
+#: local, so a late subscriber gets it) and keeps it until its standard input closes.
+PUBLISHER = textwrap.dedent("""
+    import json, sys
+    import rclpy
+    from geometry_msgs.msg import TransformStamped
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from tf2_msgs.msg import TFMessage
+    rclpy.init()
+    node = rclpy.create_node("tf_publisher")
+    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    publisher = node.create_publisher(TFMessage, "/tf_static", qos)
+    message = TFMessage()
+    for parent, child, sec, nanosec, (x, y, z), (qx, qy, qz, qw) in json.loads(sys.argv[1]):
+        t = TransformStamped(child_frame_id=child)
+        t.header.frame_id, t.header.stamp.sec, t.header.stamp.nanosec = parent, sec, nanosec
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = x, y, z
+        r = t.transform.rotation
+        r.x, r.y, r.z, r.w = qx, qy, qz, qw
+        message.transforms.append(t)
+    publisher.publish(message)
+    print("published", flush=True)
+    sys.stdin.read()
+""")
+
+#: Takes one TFMessage from /tf_static and prints its transforms as PUBLISHER reads them.
+SUBSCRIBER = textwrap.dedent("""
+    import json, time
+    import rclpy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from tf2_msgs.msg import TFMessage
+    rclpy.init()
+    node = rclpy.create_node("tf_subscriber")
+    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    received = []
+    node.create_subscription(TFMessage, "/tf_static", received.append, qos)
+    deadline = time.monotonic() + 30
+    while not received and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    if not received:
+        raise SystemExit("no TFMessage on /tf_static within 30 s")
+    print(json.dumps([[t.header.frame_id, t.child_frame_id, t.header.stamp.sec, t.header.stamp.nanosec,
+                       [t.transform.translation.x, t.transform.translation.y, t.transform.translation.z],
+                       [t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
+                        t.transform.rotation.w]] for t in received[0].transforms]))
+""")
+
+
+@pytest.mark.integration
+def test_tf_message_between_two_processes(tf_message: type, tmp_path: Path) -> None:
+    """A TFMessage published by one process reaches another over DDS, field for field."""
+    env = node_environment(TF_DOMAIN)
+    publisher = subprocess.Popen([sys.executable, "-c", PUBLISHER, json.dumps(TRANSFORMS)], cwd=tmp_path, env=env,
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:  # transient local: the subscriber gets the message whenever it matches the publisher
+        subscriber = subprocess.run([sys.executable, "-c", SUBSCRIBER], cwd=tmp_path, env=env,
+                                    capture_output=True, text=True, timeout=60)
+    finally:
+        try:
+            out, err = publisher.communicate(input="", timeout=30)  # closing its stdin ends it
+        except subprocess.TimeoutExpired:
+            publisher.kill()
+            out, err = publisher.communicate()
+    assert subscriber.returncode == 0, f"subscriber: {subscriber.stderr}\npublisher: {err}"
+    received: list[Any] = json.loads(subscriber.stdout)
+    assert received == TRANSFORMS
+    assert publisher.returncode == 0 and out == "published\n", err
