@@ -12,10 +12,12 @@ import rclpy
 from rcl_interfaces.srv import GetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import SetBool
+from tf2_msgs.msg import TFMessage
 
 from arms_cell.interfaces import topics
 from arms_cell.launch import NODES
@@ -28,7 +30,8 @@ DOMAIN = 81
 JOINED_AFTER_NS = 300_000_000  # the viewer joins once the run is past 0.3 s of sim time
 
 
-def stamp_ns(msg: Clock | JointState) -> int:
+def stamp_ns(msg) -> int:
+    """A message's stamp (its header's, or /clock's), ns."""
     time = msg.clock if isinstance(msg, Clock) else msg.header.stamp
     return time.sec * 1_000_000_000 + time.nanosec
 
@@ -88,6 +91,28 @@ def test_late_subscribers_receive_current_stamps_first(viewer: Viewer) -> None:
     viewer.until(lambda: len(first) == 3, "a message on every late subscription")
     stale = {key: stamp for key, stamp in first.items() if stamp < joined_at}
     assert not stale, f"replayed history (ns, joined at {joined_at}): {stale}"
+
+
+def test_a_late_tf_listener_gets_the_static_frames_the_descriptions_and_live_frames(viewer: Viewer) -> None:
+    """What tf2's listener and RViz's RobotModel subscribe with: /tf_static and the descriptions
+    transient-local (published once, at start, long before this reader), /tf volatile depth 100."""
+    joined_at = viewer.progress[-1]
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    got: dict[str, object] = {}
+    for key, cls, topic, qos in (
+            ("static", TFMessage, topics.TF_STATIC.name, latched),
+            ("cutting description", String, topics.CUTTING_DESCRIPTION.name, latched),
+            ("pulling description", String, topics.PULLING_DESCRIPTION.name, latched),
+            ("tf", TFMessage, topics.TF.name, QoSProfile(depth=100))):
+        viewer.node.create_subscription(cls, topic, lambda m, k=key: got.setdefault(k, m), qos)
+    viewer.until(lambda: len(got) == 4, "/tf_static, both descriptions and /tf")
+    assert {t.child_frame_id for t in got["static"].transforms} == {"table", "cutting_arm/link_0",
+                                                                     "pulling_arm/link_0"}
+    assert "cutting_arm/knife_tip" in got["cutting description"].data
+    assert "pulling_arm/gripper_tip" in got["pulling description"].data
+    live = got["tf"].transforms
+    assert {"cutting_arm/knife_tip", "pulling_arm/gripper_tip"} <= {t.child_frame_id for t in live}
+    assert stamp_ns(live[0]) >= joined_at
 
 
 def test_pause_and_parameters_answer_while_the_cell_steps(viewer: Viewer) -> None:
