@@ -262,6 +262,17 @@ def test_read_bag_selects_topics(bag: Path, samples: list[Sample]) -> None:
     assert error.value.path == bag
 
 
+def test_read_bag_selects_a_time_window(bag: Path, samples: list[Sample]) -> None:
+    times = sorted({s.log_time_ns for s in samples})
+    start, end = times[2], times[-2]  # [start, end): the last messages are left out
+    got = list(read_bag(bag, ["/clock", "/markers"], start_ns=start, end_ns=end))
+    expected = [s for s in samples if s.topic in ("/clock", "/markers") and start <= s.log_time_ns < end]
+    assert 0 < len(expected) < len([s for s in samples if s.topic in ("/clock", "/markers")])
+    assert [(m.topic, m.log_time_ns) for m in got] == [(s.topic, s.log_time_ns) for s in expected]
+    assert [m.topic for m in read_bag(bag, start_ns=times[-1])] == [s.topic for s in samples
+                                                                   if s.log_time_ns == times[-1]]
+
+
 def test_topic_counts_and_metadata_yaml(bag: Path, samples: list[Sample]) -> None:
     expected: dict[str, int] = defaultdict(int)
     for sample in samples:
@@ -420,6 +431,10 @@ def test_truncated_file_recovers_leading_chunks(tmp_path: Path) -> None:
         assert_same(sample.message, message.message)
     with pytest.warns(BagTruncatedWarning):
         assert topic_counts(bag, allow_truncated=True) == {"/joint_states": recovered}
+    with pytest.warns(BagTruncatedWarning):
+        window = list(read_bag(bag, allow_truncated=True, start_ns=written[10].log_time_ns,
+                               end_ns=written[20].log_time_ns))
+    assert [m.log_time_ns for m in window] == [s.log_time_ns for s in written[10:20]]
 
 
 _KILLED_RECORDER = """

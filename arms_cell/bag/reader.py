@@ -77,6 +77,8 @@ def read_bag(
     topics: str | Iterable[str] | None = None,
     *,
     allow_truncated: bool = False,
+    start_ns: int | None = None,
+    end_ns: int | None = None,
 ) -> Iterator[BagMessage]:
     """The messages of a bag, decoded, file after file, each file in log-time order.
 
@@ -85,6 +87,8 @@ def read_bag(
         topics: a topic or topics to read; ``None`` for all.
         allow_truncated: read truncated files as far as they go (with a warning) instead of
             raising.
+        start_ns, end_ns: only the messages logged in [start_ns, end_ns) (ns, log time);
+            ``None``: from the first, up to the last. An indexed file is only decoded there.
 
     Raises (at the call, before any message is yielded):
         BagError: not a bag, or a requested topic is not in it.
@@ -97,7 +101,7 @@ def read_bag(
         available = {channel.topic for source in sources for channel in source.channels.values()}
         if missing := sorted(wanted - available):
             raise BagError(bag, f"no topic {missing} in the bag; its topics: {sorted(available)}")
-    return _decoded(sources, wanted)
+    return _decoded(sources, wanted, start_ns, end_ns)
 
 
 def topic_counts(
@@ -120,7 +124,7 @@ class _Source:
     schemas: dict[int, Schema]
     channels: dict[int, Channel]
     counts: dict[int, int]
-    messages: Callable[[set[str] | None], Iterator[_Entry]]
+    messages: Callable[[set[str] | None, int | None, int | None], Iterator[_Entry]]  # topics, [start, end) ns
 
 
 def _open_sources(bag: Path, allow_truncated: bool) -> list[_Source]:
@@ -145,9 +149,10 @@ def _open_source(path: Path) -> tuple[_Source, BagTruncatedError | None]:
     if summary is None or summary.statistics is None:
         return _scan(path)
 
-    def indexed(topics: set[str] | None) -> Iterator[_Entry]:
+    def indexed(topics: set[str] | None, start: int | None, end: int | None) -> Iterator[_Entry]:
         with path.open("rb") as stream:
-            yield from SeekingReader(stream).iter_messages(topics=topics, log_time_order=True)
+            yield from SeekingReader(stream).iter_messages(topics=topics, log_time_order=True, starting_at=start,
+                                                           ending_before=end)
 
     counts = dict(summary.statistics.channel_message_counts)
     return _Source(path, summary.schemas, summary.channels, counts, indexed), None
@@ -183,17 +188,19 @@ def _scan(path: Path) -> tuple[_Source, BagTruncatedError | None]:
     entries.sort(key=lambda entry: entry[2].log_time)
     counts = Counter(channel.id for _, channel, _ in entries)
 
-    def recovered(topics: set[str] | None) -> Iterator[_Entry]:
-        return (e for e in entries if topics is None or e[1].topic in topics)
+    def recovered(topics: set[str] | None, start: int | None, end: int | None) -> Iterator[_Entry]:
+        return (e for e in entries if (topics is None or e[1].topic in topics)
+                and (start is None or e[2].log_time >= start) and (end is None or e[2].log_time < end))
 
     truncation = None if reason is None else BagTruncatedError(path, len(entries), reason)
     return _Source(path, schemas, channels, dict(counts), recovered), truncation
 
 
-def _decoded(sources: list[_Source], topics: set[str] | None) -> Iterator[BagMessage]:
+def _decoded(sources: list[_Source], topics: set[str] | None, start: int | None,
+             end: int | None) -> Iterator[BagMessage]:
     for source in sources:
         factory = DecoderFactory()  # one per file: it caches decoders by schema id
-        for schema, channel, message in source.messages(topics):
+        for schema, channel, message in source.messages(topics, start, end):
             try:
                 decoder = factory.decoder_for(channel.message_encoding, schema)
             except McapError as error:
