@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -13,13 +14,16 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import Point, PoseStamped, WrenchStamped
 from matplotlib.image import imread
 from nav_msgs.msg import Path as PathMsg
 from rclpy.serialization import serialize_message
-from std_msgs.msg import Float64MultiArray
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Float64MultiArray, String
+from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag import BagWriter
+from arms_cell.config.cell import ARM_NAMES, load_cell_params
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import R_INIT, PassageTrajectory
 from arms_cell.interfaces import topics
@@ -27,6 +31,8 @@ from arms_cell.report import load_run
 from arms_cell.report.cli import main
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.report.data import PARAMS_KEY
+from arms_cell.report.scenes import CAMERA, DESCRIPTIONS, JOINT_STATES, MEAT_MARKERS
+from arms_cell.resources import resolve_data_file
 from arms_cell.supervisor.passages import Phase, Segment
 from arms_cell.supervisor.segment_codec import encode
 
@@ -51,7 +57,15 @@ EXPECTED = {  # passage: links cut, error RMS (mm), max (mm), force mean, std (N
     1: (10, math.sqrt(5.0), 3.0, 100.0, 0.0),
     2: (20, 2.0, 2.0, 95.0, 5.0),
 }
-ALL_TOPICS = [topics.SEGMENT, topics.GROUND_TRUTH, topics.WRENCH, topics.GUIDE_LINE, topics.SUPERVISOR_STATE]
+ALL_TOPICS = [topics.SEGMENT, topics.GROUND_TRUTH, topics.WRENCH, topics.GUIDE_LINE, topics.SUPERVISOR_STATE,
+              topics.CUTTING_JOINTS, topics.PULLING_JOINTS, topics.LINK_MARKERS]
+MARKERS_EVERY = 100  # steps: the sim's marker period, 0.1 s
+# The scene: two muscles as boxes (x, y, z ranges, m) in colours no other thing of the picture has,
+# the links between them, and the cutting arm's first joint swinging during passage 2's cut only.
+MUSCLES = {"A": (((0.25, 0.55), (0.10, 0.198), (0.27, 0.35)), (0.2, 0.3, 0.9)),
+           "B": (((0.25, 0.55), (0.202, 0.30), (0.27, 0.35)), (0.6, 0.1, 0.6))}
+SWING = 0.5  # rad
+DEFAULTS = load_cell_params()
 
 
 def _phase_at(step: int) -> tuple[Phase, int, float]:
@@ -106,12 +120,56 @@ def _messages(step: int, intact: int) -> list[tuple[str, object]]:
     if step in (0, PLAN[-1][1]):
         values = [KeyValue(key="phase", value=phase.value), KeyValue(key="failure", value="")]
         out.append((topics.SUPERVISOR_STATE.name, DiagnosticArray(status=[DiagnosticStatus(values=values)])))
+    out += [(JOINT_STATES[arm], JointState(name=[f"joint_{j}" for j in range(1, 8)], position=list(_q(arm, step))))
+            for arm in ARM_NAMES]
+    if step % MARKERS_EVERY == 0:
+        out += [(MEAT_MARKERS, _meat_markers()), (topics.LINK_MARKERS.name, _link_markers())]
     return out
 
 
+def _q(arm: str, step: int) -> np.ndarray:
+    """Each arm at its initial posture, but the cutting arm's joint 1 swings during passage 2's cut."""
+    q = np.array(DEFAULTS.arm(arm).initial_posture)
+    if arm == "cutting_arm":
+        q[0] += SWING * min(max((step - 350) / 199, 0.0), 1.0)
+    return q
+
+
+def box_triangles(x: tuple[float, float], y: tuple[float, float], z: tuple[float, float]) -> np.ndarray:
+    """The 12 triangles of a box's faces, (12, 3, 3), m."""
+    corner = np.array([[x[i], y[j], z[k]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return np.array([corner[list(t)] for a, b, c, d in faces for t in ((a, b, c), (a, c, d))])
+
+
+def _marker(ns: str, kind: int, points: np.ndarray, rgb: tuple[float, float, float], id_: int = 0) -> Marker:
+    marker = Marker(ns=ns, id=id_, type=kind, action=Marker.ADD, color=ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0))
+    marker.header.frame_id, marker.pose.orientation.w = "world", 1.0
+    marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in points.reshape(-1, 3)]
+    return marker
+
+
+def _meat_markers() -> MarkerArray:
+    return MarkerArray(markers=[_marker("meat", Marker.TRIANGLE_LIST, box_triangles(*ranges), rgb, i)
+                                for i, (ranges, rgb) in enumerate(MUSCLES.values())])
+
+
+def _link_markers() -> MarkerArray:
+    ends = np.array([[[x, 0.198, z], [x, 0.202, z]] for x in (0.3, 0.4, 0.5) for z in (0.31, 0.33)])
+    return MarkerArray(markers=[_marker("intact_links", Marker.LINE_LIST, ends[:4], (0.1, 0.8, 0.1)),
+                                _marker("cut_links", Marker.LINE_LIST, ends[4:], (0.9, 0.1, 0.1))])
+
+
+def _description(arm: str) -> String:
+    """The arm's URDF as the sim publishes it: link names prefixed with the arm's name."""
+    text = resolve_data_file(DEFAULTS.arm(arm).urdf, "urdf").read_text()
+    return String(data=re.sub(r'(<link name="|link=")', rf"\g<1>{arm}/", text))
+
+
 def write_bag(directory: Path, experiment: int | None = 1, leave_out: tuple[str, ...] = (),
-              chunk_size: int = 1 << 20) -> Path:
-    """A bag of the synthetic run; ``experiment`` None: without parameters in its metadata."""
+              chunk_size: int = 1 << 20, described: bool = False) -> Path:
+    """A bag of the synthetic run; ``experiment`` None: without parameters in its metadata;
+    ``described``: with the arms' robot_description."""
     custom = {} if experiment is None else {PARAMS_KEY: (
         "/**:\n  ros__parameters:\n    use_sim_time: true\n    cutting_controller:\n"
         f"      online_correction: {str(experiment == 2).lower()}\n")}
@@ -120,6 +178,12 @@ def write_bag(directory: Path, experiment: int | None = 1, leave_out: tuple[str,
         for topic in ALL_TOPICS:
             if topic.name not in leave_out:
                 writer.add_topic(topic.name, topic.msg_type)
+        if MEAT_MARKERS not in leave_out:
+            writer.add_topic(MEAT_MARKERS, "visualization_msgs/msg/MarkerArray")
+        if described:
+            for arm in ARM_NAMES:
+                writer.add_topic(DESCRIPTIONS[arm], "std_msgs/msg/String")
+                writer.write(DESCRIPTIONS[arm], serialize_message(_description(arm)), 0)
         for step in range(PLAN[-1][1] + 1):
             phase, passage, _ = _phase_at(step)
             if phase is Phase.CUT and step % 20 == 15:
@@ -145,10 +209,25 @@ def assert_picture(path: Path) -> np.ndarray:
     return image
 
 
+def muscle_pixels(image: np.ndarray, rgb: tuple[float, float, float]) -> np.ndarray:
+    """(rows, columns) of the pixels of a muscle's colour (any shade of it)."""
+    rgb_array = np.asarray(rgb)
+    pixels = image[..., :3]
+    cosine = pixels @ rgb_array / (np.linalg.norm(pixels, axis=2) * np.linalg.norm(rgb_array) + 1e-9)
+    return np.argwhere(cosine > 0.99)
+
+
+def scene(out: Path, column: int, passage: int, instant: str) -> np.ndarray:
+    """A scene picture of the report in ``out``, checked to be a picture of the camera's size."""
+    image = assert_picture(out / f"scene_{column}_passage_{passage}_{instant}.png")
+    assert image.shape[:2] == (CAMERA.height, CAMERA.width)
+    return image
+
+
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[int, Path]:
     root = tmp_path_factory.mktemp("bags")
-    return {e: write_bag(root / f"exp{e}" / "bag", e) for e in (1, 2)}
+    return {e: write_bag(root / f"exp{e}" / "bag", e, described=e == 2) for e in (1, 2)}
 
 
 def test_known_run_gives_known_figures(bags: dict[int, Path], tmp_path: Path,
@@ -162,7 +241,8 @@ def test_known_run_gives_known_figures(bags: dict[int, Path], tmp_path: Path,
     assert "| links cut / total | 30 / 80 |" in report
     assert "| experiment 1 |" in report.splitlines()[report.splitlines().index("## Summary") + 2]
     assert "| wall time (s) | unknown |" in report
-    for name in ("xy_passage_1.png", "xy_passage_2.png", "force_position.png", "links_cut.png"):
+    scenes = [f"scene_1_passage_{n}_{instant}.png" for n in (1, 2) for instant in ("start", "end")]
+    for name in ("xy_passage_1.png", "xy_passage_2.png", "force_position.png", "links_cut.png", *scenes):
         assert f"]({name})" in report
         assert_picture(tmp_path / name)
 
@@ -197,6 +277,38 @@ def test_two_experiments_side_by_side(bags: dict[int, Path], tmp_path: Path,
     for name in ("xy_passage_1.png", "force_position.png", "links_cut.png"):
         both, one = assert_picture(tmp_path / "both" / name), assert_picture(tmp_path / "one" / name)
         assert both.shape[1] == 2 * one.shape[1]  # one column per run
+
+
+def test_scene_pictures_show_the_recorded_cell(bags: dict[int, Path], tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    code, report, err = _report(capsys, tmp_path, bags[1], bags[2])
+    assert code == 0 and err == ""
+    assert "- experiment 1, cutting_arm: " in report and "the URDF the run's parameters name" in report
+    assert "- experiment 2, pulling_arm: the bag's /pulling_arm/robot_description" in report
+    start = scene(tmp_path, 1, 1, "start")
+    for ranges, rgb in MUSCLES.values():  # each muscle where the camera puts its box, and only there
+        corners = CAMERA.pixels(np.array([[x, y, z] for x in ranges[0] for y in ranges[1] for z in ranges[2]]))
+        found = muscle_pixels(start, rgb)[:, ::-1]  # (column, row)
+        assert len(found) > 5000
+        assert np.all(found >= corners.min(axis=0) - 1) and np.all(found <= corners.max(axis=0) + 1)
+    # Nothing moves during passage 1's cut; the cutting arm swings during passage 2's.
+    np.testing.assert_array_equal(start, scene(tmp_path, 1, 1, "end"))
+    assert np.abs(scene(tmp_path, 1, 2, "start") - scene(tmp_path, 1, 2, "end")).max() > 0.5
+    # The arms from the bag's robot_description (prefixed links) are the arms from the package's URDF.
+    for passage, instant in ((1, "start"), (2, "end")):
+        np.testing.assert_array_equal(scene(tmp_path, 1, passage, instant), scene(tmp_path, 2, passage, instant))
+
+
+def test_bag_without_meat_markers_draws_the_cell_without_meat(tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    bag = write_bag(tmp_path / "bag", leave_out=(MEAT_MARKERS,))
+    code, report, err = _report(capsys, tmp_path / "out", bag)
+    assert code == 0
+    message = (f"no message on {MEAT_MARKERS} (the bag is older than the meat markers): the scene pictures show "
+               "no meat")
+    assert message in err and message in report
+    image = scene(tmp_path / "out", 1, 1, "start")
+    assert all(len(muscle_pixels(image, rgb)) == 0 for _, rgb in MUSCLES.values())
 
 
 def test_folder_that_is_not_a_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -264,7 +376,8 @@ def test_bag_without_parameters_falls_back_to_the_default(tmp_path: Path,
 
 @pytest.mark.integration
 def test_report_needs_no_ros_graph_nor_the_simulator() -> None:
+    # pybullet is loaded, as the scene pictures' renderer only (arms_cell.report.scene_render).
     probe = ("import sys, arms_cell.report.cli; "
-             "print(' '.join(m for m in ('rclpy', 'pybullet', 'numba') if m in sys.modules))")
+             "print(' '.join(m for m in ('rclpy', 'numba', 'arms_cell.sim') if m in sys.modules))")
     loaded = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True).stdout
     assert loaded.strip() == "", f"the report loads {loaded.strip()}"

@@ -38,6 +38,7 @@ from arms_cell.errors import ArmsCellError
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import COLUMNS
 from arms_cell.interfaces.stamps import NS_PER_S
+from arms_cell.report.scenes import INSTANTS, Scenes, load_scenes
 from arms_cell.supervisor.passages import Phase
 from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder
 
@@ -94,6 +95,7 @@ class Run:
     force_t: np.ndarray = field(default_factory=lambda: np.empty(0))  # s
     force: np.ndarray = field(default_factory=lambda: np.empty(0))  # N, along the pulling direction
     has_guide_lines: bool = False
+    scenes: Scenes = field(default_factory=Scenes)  # the cell at the start and end of each passage
     summary: dict[str, Any] | None = None
     problems: list[str] = field(default_factory=list)
 
@@ -126,6 +128,11 @@ def load_run(bag: str | Path) -> Run:
     problems += [f"{bag}: no message on {name}: {USED[name]}" for name in USED if name not in present]
     if present:
         _load_series(run, present)
+    if run.passages:
+        instants = [(p.number, instant, t) for p in run.passages for instant, t in zip(INSTANTS, (p.t_start, p.t_end))]
+        with _truncation_reported():
+            run.scenes = load_scenes(bag, params, instants, counts)
+        problems += [f"{bag}: {sentence}" for sentence in run.scenes.not_shown]
     if truncation is not None:
         until = f" (up to sim time {run.truth_t[-1]:.2f} s)" if run.truth_t.size else ""
         problems.insert(0, f"{truncation.path}: truncated ({truncation.reason}); {truncation.recovered} "

@@ -7,8 +7,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from arms_cell.interfaces import topics
 from arms_cell.report.data import Run
 from arms_cell.report.figures import force_position_figure, links_cut_figure, passage_figure
+from arms_cell.report.scenes import CAMERA, INSTANTS, MEAT_MARKERS, write_pictures
 
 REPORT_FILE = "report.md"
 MISSING = "-"
@@ -97,6 +99,7 @@ def write_report(runs: list[Run], out: Path) -> Path:
     text += ["", "## Pulling force and pulling-frame position (paper Fig. 9)"]
     text += _images([(force, "pulling force and pulling-frame y")])
     text += ["", "## Links cut over time"] + _images([(links, "links cut over time")])
+    text += ["", "## The cell at the start and end of each cutting phase", ""] + scene_section(runs, out)
     path = out / REPORT_FILE
     path.write_text("\n".join(text) + "\n")
     return path
@@ -108,3 +111,30 @@ def _images(figures: list[tuple[Path | None, str]]) -> list[str]:
     if not drawn:
         return ["", "Not drawn: the bags lack the topics it needs (see Problems met)."]
     return [line for path, alt in drawn for line in ("", f"![{alt}]({path.name})")]
+
+
+def scene_section(runs: list[Run], out: Path) -> list[str]:
+    """Render each run's snapshots into ``out`` and lay them out: a row per passage, a start and
+    an end column per run."""
+    cells: dict[tuple[int, int, str], str] = {}
+    for column, run in enumerate(runs, 1):
+        for snapshot, path in write_pictures(run.scenes.snapshots, out, column):
+            lacks = f" (not in the bag near then: {', '.join(snapshot.missing)})" if snapshot.missing else ""
+            alt = f"{run.label}, passage {snapshot.passage}, {snapshot.instant} of the cut"
+            cells[column, snapshot.passage, snapshot.instant] = (f"![{alt}]({path.name})<br>"
+                                                                 f"t = {snapshot.t:.2f} s{lacks}")
+    if not cells:
+        return ["Not drawn: no passage is known (see Problems met)."]
+    text = [f"Rendered from the bag alone with PyBullet's software renderer ({CAMERA.width} x {CAMERA.height} px, "
+            "a fixed camera beyond the end of the cut, above the table), at the first and last period of each "
+            "passage's cutting phase: the arms at the joint positions recorded then, the meat from the muscles' "
+            f"surfaces on {MEAT_MARKERS}, the aponeurosis links from {topics.LINK_MARKERS.name} (green intact, "
+            "red cut) and the table. The arms' models:", ""]
+    text += [f"- {run.label}, {arm}: {source}" for run in runs for arm, source in run.scenes.arm_sources.items()]
+    if lacking := [f"- {run.label}: {sentence}" for run in runs for sentence in run.scenes.not_shown]:
+        text += ["", "Not shown:", ""] + lacking
+    header = ["passage"] + [f"{run.label}, {instant}" for run in runs for instant in INSTANTS]
+    numbers = sorted({number for _, number, _ in cells})
+    rows = [[f"{number}"] + [cells.get((column, number, instant), MISSING)
+                             for column in range(1, len(runs) + 1) for instant in INSTANTS] for number in numbers]
+    return text + ["", _table(header, rows)]
