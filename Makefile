@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 REQUIREMENTS_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.arms_cell-built
-SOURCES := $(shell find arms_cell config urdf resource -type f -not -name '*.pyc' 2>/dev/null) \
+SOURCES := $(shell find arms_cell config urdf rviz foxglove resource -type f -not -name '*.pyc' 2>/dev/null) \
            setup.py setup.cfg package.xml
 SHELL := /bin/bash
 OUT ?= out

@@ -35,7 +35,8 @@ def test_ament_index_lists_arms_cell(prefix: Path) -> None:
 
     assert "arms_cell" in get_packages_with_prefixes()
     assert (prefix / "share" / "ament_index" / "resource_index" / "packages" / "arms_cell").is_file()
-    for data in ("package.xml", "config/cell.yaml", "config/lwr4.yaml", "urdf/lwr4_knife.urdf"):
+    for data in ("package.xml", "config/cell.yaml", "config/lwr4.yaml", "urdf/lwr4_knife.urdf", "rviz/cell.rviz",
+                 "foxglove/cell.json"):
         assert (prefix / "share" / "arms_cell" / data).is_file(), data
 
 
