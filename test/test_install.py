@@ -119,6 +119,36 @@ def test_tf2_msgs_type_hash_is_jazzys(tf_message: type) -> None:
     assert type_description_hash("tf2_msgs/msg/TFMessage") == jazzy  # the TFMessage.json rosidl installed
 
 
+
+def _fix_cmake_exports() -> Any:
+    """resource/tf2_msgs/fix_cmake_exports.py as a module (it is a script, not in a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fix_cmake_exports", ROOT / "resource/tf2_msgs/fix_cmake_exports.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_fix_cmake_exports_is_idempotent_and_names_what_it_changed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fix = _fix_cmake_exports()
+    builder = ('  INTERFACE_INCLUDE_DIRECTORIES "/opt/python/cp311-cp311/include/python3.11;'
+               '/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include"\n')
+    export = tmp_path / "share/std_msgs/cmake/export_std_msgs__rosidl_generator_pyExport.cmake"
+    export.parent.mkdir(parents=True)
+    export.write_text(builder)
+    python_include, numpy_include = fix.include_dirs()
+    assert fix.main(["--prefix", str(tmp_path)]) == 0
+    assert export.read_text() == f'  INTERFACE_INCLUDE_DIRECTORIES "{python_include};{numpy_include}"\n'
+    assert "share/std_msgs/cmake/" in capsys.readouterr().out
+    assert fix.main(["--prefix", str(tmp_path)]) == 0
+    assert "0 of 1 exported targets" in capsys.readouterr().out
+    assert fix.main(["--prefix", str(tmp_path / "empty")]) == 1
+    assert "no share/*/cmake/export_*__rosidl_generator_pyExport.cmake under" in capsys.readouterr().err
+
 #: Two transforms as [frame_id, child_frame_id, sec, nanosec, translation, rotation (x, y, z, w)].
 TRANSFORMS = [["world", "cutting_arm/base", 12, 500_000_000, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]],
               ["world", "pulling_arm/base", 12, 500_000_000, [0.0, 0.4, 0.0], [0.0, 0.0, 0.7071, 0.7071]]]

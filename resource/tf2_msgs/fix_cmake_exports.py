@@ -65,7 +65,8 @@ def export_files(prefix: Path) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     """Command line: fix the files under the prefix (default: this interpreter's, the venv)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--prefix", type=Path, default=Path(sys.prefix).resolve(), help="environment prefix (default: %(default)s)")
+    parser.add_argument("--prefix", type=Path, default=Path(sys.prefix).resolve(),
+                        help="environment prefix (default: %(default)s)")
     args = parser.parse_args(argv)
     try:
         files = export_files(args.prefix)
@@ -75,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     changed = [path for path in files if fix_file(path, python_include, numpy_include)]
     for path in changed:
-        print(f"fix_cmake_exports: {path.relative_to(args.prefix)}: include dirs now {python_include} and {numpy_include}")
+        print(f"fix_cmake_exports: {path.relative_to(args.prefix)}: include dirs now {python_include}"
+              f" and {numpy_include}")
     print(f"fix_cmake_exports: {len(changed)} of {len(files)} exported targets under {args.prefix} changed"
           + ("" if changed else " (all already right)"))
     return 0
