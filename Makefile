@@ -5,7 +5,7 @@ VENV := .venv
 REQUIREMENTS_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.arms_cell-built
 SOURCES := $(shell find arms_cell config urdf rviz foxglove resource -path resource/tf2_msgs -prune -o -type f \
-                -not -name '*.pyc' -print 2>/dev/null) setup.py setup.cfg package.xml
+                -not -name '*.pyc' -not -name '*.nbi' -not -name '*.nbc' -print 2>/dev/null) setup.py setup.cfg package.xml
 # tf2_msgs (/tf, /tf_static) has no wheel: where the environment lacks it, it is built from
 # resource/tf2_msgs into the same install/ (once, with the wheels of its requirements-build.txt).
 TF2_MSGS := resource/tf2_msgs

@@ -16,18 +16,7 @@ from arms_cell.interfaces import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 RVIZ, FOXGLOVE = ROOT / "rviz" / "cell.rviz", ROOT / "foxglove" / "cell.json"
-#: The sim's topics for viewers beyond arms_cell.interfaces.topics' table (the contract of the
-#: tracker issue "See the cell"), with their types.
-VIEWER_TOPICS = {
-    "/tf": "tf2_msgs/msg/TFMessage",
-    "/tf_static": "tf2_msgs/msg/TFMessage",
-    "/cutting_arm/robot_description": "std_msgs/msg/String",
-    "/pulling_arm/robot_description": "std_msgs/msg/String",
-    "/sim/meat_markers": "visualization_msgs/msg/MarkerArray",
-    "/vision/guide_line_marker": "visualization_msgs/msg/Marker",
-    "/cutting_arm/desired_path_marker": "visualization_msgs/msg/Marker",
-}
-DESCRIPTIONS = ["/cutting_arm/robot_description", "/pulling_arm/robot_description"]
+DESCRIPTIONS = [topics.CUTTING_DESCRIPTION.name, topics.PULLING_DESCRIPTION.name]
 #: The message type each RViz display class shows.
 RVIZ_TYPES = {
     "rviz_default_plugins/RobotModel": "std_msgs/msg/String",
@@ -38,10 +27,9 @@ RVIZ_TYPES = {
 
 
 def type_of(topic: str) -> str:
-    """The topic's type: from the cell's table or the viewer topics; fails for any other name."""
-    known = {**topics.TOPIC_TYPES, **VIEWER_TOPICS}
-    assert topic in known, f"{topic} is neither in arms_cell.interfaces.topics nor a viewer topic of the sim"
-    return known[topic]
+    """The topic's type from the cell's table; fails for any other name."""
+    assert topic in topics.TOPIC_TYPES, f"{topic} is not in arms_cell.interfaces.topics"
+    return topics.TOPIC_TYPES[topic]
 
 
 @pytest.fixture(scope="module")
@@ -70,9 +58,9 @@ def test_rviz_shows_the_cell_in_the_world_frame(rviz: dict[str, Any]) -> None:
     for model in models:  # the sim publishes each description once, transient local
         assert model["Description Source"] == "Topic" and model["TF Prefix"] == ""
         assert model["Description Topic"]["Durability Policy"] == "Transient Local"
-    assert {topic_of(d) for d in displays(rviz, "MarkerArray")} == {"/sim/meat_markers", topics.LINK_MARKERS.name}
-    assert {topic_of(d) for d in displays(rviz, "Marker")} == {"/vision/guide_line_marker",
-                                                               "/cutting_arm/desired_path_marker"}
+    assert {topic_of(d) for d in displays(rviz, "MarkerArray")} == {topics.MEAT_MARKERS.name, topics.LINK_MARKERS.name}
+    assert {topic_of(d) for d in displays(rviz, "Marker")} == {topics.GUIDE_LINE_MARKER.name,
+                                                               topics.DESIRED_PATH_MARKER.name}
     assert [topic_of(d) for d in displays(rviz, "Path")] == [topics.GUIDE_LINE.name]
 
 
@@ -101,8 +89,8 @@ def test_foxglove_3d_panel_shows_the_cell(foxglove: dict[str, Any]) -> None:
     urdfs = [layer for layer in scene["layers"].values() if layer["layerId"] == "foxglove.Urdf"]
     assert [(u["sourceType"], u["topic"], u["framePrefix"]) for u in urdfs] == [("topic", t, "") for t in DESCRIPTIONS]
     shown = {name for name, settings in scene["topics"].items() if settings["visible"]}
-    assert {"/sim/meat_markers", topics.LINK_MARKERS.name, "/vision/guide_line_marker",
-            "/cutting_arm/desired_path_marker", topics.GUIDE_LINE.name} <= shown
+    assert {topics.MEAT_MARKERS.name, topics.LINK_MARKERS.name, topics.GUIDE_LINE_MARKER.name,
+            topics.DESIRED_PATH_MARKER.name, topics.GUIDE_LINE.name} <= shown
     for name in [*scene["topics"], *(u["topic"] for u in urdfs)]:
         type_of(name)
 

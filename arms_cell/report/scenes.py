@@ -27,10 +27,8 @@ from arms_cell.interfaces.stamps import NS_PER_S
 from arms_cell.report.scene_render import ArmPose, Box, Camera, Mesh, SceneView, render, tube_triangles
 from arms_cell.resources import resolve_data_file
 
-#: The sim's viewer topics the pictures read that arms_cell.interfaces.topics does not list (yet):
-#: the contract of the issue "See the cell".
-MEAT_MARKERS = "/sim/meat_markers"  # visualization_msgs/msg/MarkerArray: ns "meat", a TRIANGLE_LIST per muscle
-DESCRIPTIONS = {arm: f"/{arm}/robot_description" for arm in ARM_NAMES}  # std_msgs/msg/String, the URDF
+MEAT_MARKERS = topics.MEAT_MARKERS.name
+DESCRIPTIONS = {"cutting_arm": topics.CUTTING_DESCRIPTION.name, "pulling_arm": topics.PULLING_DESCRIPTION.name}
 JOINT_STATES = {"cutting_arm": topics.CUTTING_JOINTS.name, "pulling_arm": topics.PULLING_JOINTS.name}
 
 #: The report's fixed view of the cell: from beyond the end of the cut (+x), above the table,
