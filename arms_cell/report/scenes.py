@@ -31,9 +31,9 @@ MEAT_MARKERS = topics.MEAT_MARKERS.name
 DESCRIPTIONS = {"cutting_arm": topics.CUTTING_DESCRIPTION.name, "pulling_arm": topics.PULLING_DESCRIPTION.name}
 JOINT_STATES = {"cutting_arm": topics.CUTTING_JOINTS.name, "pulling_arm": topics.PULLING_JOINTS.name}
 
-#: The report's fixed view of the cell: from beyond the end of the cut (+x), above the table,
-#: looking along the valley with both arms behind the meat.
-CAMERA = Camera(eye=(1.3, -0.3, 1.05), target=(0.34, 0.2, 0.3), fov=38.0, width=800, height=600)
+#: The report's fixed view of the cell: from beyond the end of the cut (+x), a little above the
+#: meat, looking back along the valley, so that the gap, the cut links and the knife in it show.
+CAMERA = Camera(eye=(1.05, 0.25, 0.55), target=(0.33, 0.21, 0.30), fov=30.0, width=800, height=600)
 TABLE_RGBA = (0.8, 0.8, 0.8, 1.0)  # as the sim draws it
 LINK_RADIUS = 0.0015  # m, half-width of a link drawn from a LINE_LIST (about a pixel at CAMERA)
 LINE_LIST, TRIANGLE_LIST = 5, 11  # visualization_msgs/msg/Marker types drawn
