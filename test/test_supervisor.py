@@ -138,3 +138,19 @@ def test_the_passage_is_fitted_again_to_the_latest_line_at_the_end_of_the_descen
     assert record.line_stamp == pytest.approx(t - DT) and record.t_start == pytest.approx(t - DT)
     assert supervisor.target(t).position[1] == pytest.approx(supervisor.planned.planned_y_at(supervisor.target(t).position[0]))
     assert supervisor.planned.planned_y_at(0.4) == pytest.approx(0.203)
+
+
+def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
+    """End points of the line on a lower level (a deformed end column whose bottom corner sticks
+    out further in x) do not bend the fitted curve: only points within fit_level_band of the
+    passage's depth enter (7); with fewer than 3 there, the whole line does."""
+    supervisor = make()
+    x = np.linspace(0.25, 0.55, 30)
+    line = np.column_stack([x, 0.2 + (x - 0.4) ** 2, np.full_like(x, 0.35)])
+    line[[0, -1], 1] -= 0.008  # the lean's 8 mm at the table level
+    line[[0, -1], 2] = 0.27
+    assert np.allclose(supervisor.level_points(line, 1), line[1:-1])
+    _, coeffs = supervisor.plan(line, 1)
+    assert np.allclose(coeffs, [0.36, -0.8, 1.0], atol=1e-9)
+    _, bent = supervisor.plan(line, 3)  # depth 0.31: no point near it, the whole line
+    assert abs(bent[2] - 1.0) > 0.05

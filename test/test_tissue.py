@@ -250,7 +250,8 @@ def test_sag_under_own_weight_matches_column_closed_form() -> None:
     the table, which restrains the slight bowing that Poisson's ratio gives the top, and the
     aponeurosis couples B to A (measured: −2 %).
     """
-    tissue = LatticeTissue(params(material={"gravity_preload": False}, table_friction=0.0))
+    tissue = LatticeTissue(params(material={"gravity_preload": False}, table_friction=0.0,
+                                  restraint={"stiffness": 0.0, "damping": 0.0}))  # a laterally free column
     for _ in range(600):
         tissue.step(DT)
     top = tissue.muscle_nodes("B")[:, :, -1].ravel()
@@ -322,8 +323,9 @@ def test_hundred_newton_pull_is_stable_and_held_by_intact_links(pulled_intact: L
     assert tissue.link_tension.max() < tissue.link_break_force
 
 
-def test_cutting_every_link_lets_the_pulled_muscle_go(pulled_intact: LatticeTissue) -> None:
-    tissue = LatticeTissue()
+def test_cutting_every_link_lets_the_unrestrained_muscle_go(pulled_intact: LatticeTissue) -> None:
+    """The paper's piece (no restraint of B): once every link is cut only friction holds B."""
+    tissue = LatticeTissue(params(restraint={"stiffness": 0.0, "damping": 0.0}))
     cut_all_passages(tissue)
     assert tissue.n_intact == 0 and len(tissue.cut_events) == tissue.n_links
     assert {e.passage for e in tissue.cut_events} == set(range(5))
@@ -348,8 +350,8 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 # ---------------------------------------------------------------- determinism, backends, read-outs
 
 
-def _scripted_run(backend: str) -> LatticeTissue:
-    tissue = LatticeTissue(params(integration={"kernel": backend}))
+def _scripted_run(backend: str, face: str = "outer") -> LatticeTissue:
+    tissue = LatticeTissue(params(integration={"kernel": backend}, restraint={"face": face}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])
@@ -367,8 +369,11 @@ def test_runs_are_deterministic() -> None:
     assert np.array_equal(first.intact, second.intact) and first.cut_events == second.cut_events
 
 
-def test_numba_and_numpy_backends_agree() -> None:
-    fast, reference = _scripted_run("numba"), _scripted_run("numpy")
+@pytest.mark.parametrize("face", ["outer", "ends"])
+def test_numba_and_numpy_backends_agree(face: str) -> None:
+    """Springs, links, B's restraint (the default one, on either face), grip and table."""
+    fast, reference = _scripted_run("numba", face), _scripted_run("numpy", face)
+    assert fast.restraint_nodes.size > 0
     assert np.array_equal(fast.intact, reference.intact)
     assert np.allclose(fast.positions, reference.positions, rtol=0.0, atol=1e-12)
     assert np.allclose(fast.velocities, reference.velocities, rtol=0.0, atol=1e-9)
@@ -416,7 +421,9 @@ def _pull_one_node(kernel, on_table: bool, pull_up: float, pull_side: float, fri
     for _ in range(200):
         kernel(x=x, v=v, mass=np.array([mass]), inv_mass=np.array([1.0 / mass]), gravity=9.81, drag=0.0,
                spring_a=none, spring_b=none, stiffness=np.zeros(0), damping=np.zeros(0), rest_length=np.zeros(0),
-               active=np.zeros(0, dtype=np.bool_), tension=np.zeros(0), attach_nodes=np.zeros(1, dtype=np.int64),
+               active=np.zeros(0, dtype=np.bool_), tension=np.zeros(0), restraint_nodes=none,
+               restraint_anchor=np.zeros((0, 3)), restraint_stiffness=np.zeros(0), restraint_damping=np.zeros(0),
+               attach_nodes=np.zeros(1, dtype=np.int64),
                attach_offset=np.zeros((1, 3)), attach_stiffness=np.array([k]), attach_damping=np.array([0.0]),
                tool_pos=tool, tool_vel=np.zeros(3), coupled=True, on_table=np.array([on_table]), z_table=z_table,
                friction=friction, h=h, n_sub=1, force=np.zeros((1, 3)), tool_force=np.zeros(3))
@@ -440,13 +447,63 @@ def test_only_the_free_bottom_nodes_are_held_on_the_table() -> None:
     assert np.array_equal(tissue.on_table, bottom & ~tissue.fixed)
 
 
-def test_muscle_b_needs_no_restraint_beyond_its_links_under_the_pull(pulled_intact: LatticeTissue) -> None:
-    """B is free in the plane of the table; with its links intact the 100 N pull moves it a
-    little along the pull, hardly across it (x), and its bottom stays on the table: no
-    compliant restraint of B is needed (tissue_model's docstring)."""
+def test_muscle_b_moves_little_under_the_pull_while_its_links_hold(pulled_intact: LatticeTissue) -> None:
+    """With its links intact the 100 N pull moves B a little along the pull, hardly across it
+    (x), and its bottom stays on the table."""
     tissue = pulled_intact
     nodes = tissue.muscle_nodes("B").ravel()
     drift = tissue.positions[nodes] - tissue.nominal_positions[nodes]
     assert abs(drift[:, 0].mean()) < 1e-3 and 0.0 < drift[:, 1].mean() < 0.015
     bottom = tissue.on_table[nodes]
     assert np.all(tissue.positions[nodes[bottom], 2] == tissue.params.geometry.table_height)
+
+
+def _pulled_apart(stiffness: float, face: str = "outer", duration: float = 0.8) -> tuple[LatticeTissue, np.ndarray]:
+    """Every link cut, no table friction, then the 100 N pull held for ``duration`` s; (tissue, last force)."""
+    restraint = {"stiffness": stiffness, "damping": 5e-4 * stiffness, "face": face}
+    tissue = LatticeTissue(params(restraint=restraint, table_friction=0.0))
+    tissue._sever(np.arange(tissue.n_links))
+    return tissue, pull(tissue, duration)
+
+
+@pytest.mark.parametrize("face", ["outer", "ends"])
+def test_the_restraint_holds_b_apart_from_a_by_f_over_k(face: str) -> None:
+    """With every link cut, B's restraint alone takes the steady pull: its tied face moves by
+    F / K (the displacement weighted by the nodes' shares of the stiffness), and the force it
+    exerts balances the pull (no friction here)."""
+    stiffness = 12500.0
+    tissue, force = _pulled_apart(stiffness, face)
+    assert force[1] == pytest.approx(100.0, abs=0.5)
+    tied = tissue.restraint_nodes
+    share = tissue._restraint_stiffness / stiffness
+    assert share.sum() == pytest.approx(1.0) and np.all(share > 0.0)
+    moved = share @ (tissue.positions[tied] - tissue.nominal_positions[tied])
+    assert moved[1] == pytest.approx(100.0 / stiffness, rel=0.02)
+    assert abs(moved[0]) < 0.1 * moved[1]
+    assert tissue.restraint_force()[1] == pytest.approx(-force[1], rel=0.02)
+
+
+def test_without_the_restraint_b_slides_away_once_its_links_are_cut() -> None:
+    """What the restraint is for: with K = 0 the same pull on the freed B makes it slide on
+    (here, frictionless, more than 5 cm in 0.3 s, and still going), where K = 12.5 kN/m holds
+    it about F / K = 8 mm off."""
+    free, _ = _pulled_apart(0.0, duration=0.3)
+    assert free.restraint_nodes.size == 0 and np.all(free.restraint_force() == 0.0)
+    assert mean_y_displacement(free, "B") > 0.05
+    assert free.velocities[free.muscle_nodes("B").ravel(), 1].mean() > 0.1
+    held, _ = _pulled_apart(12500.0, duration=0.3)
+    assert mean_y_displacement(held, "B") < 0.015
+
+
+def test_restraint_shares_are_the_tied_face_areas() -> None:
+    """k_i = K w_i, w_i the node's quarter of each quad around it: the outer face's corner
+    nodes get a quarter of an interior node's share, its edge nodes half."""
+    tissue = LatticeTissue(params(restraint={"stiffness": 1000.0, "damping": 10.0}))
+    grid = tissue.muscle_nodes("B")
+    assert np.array_equal(tissue.restraint_nodes, grid[:, -1, :].ravel())
+    k = tissue._restraint_stiffness.reshape(grid.shape[0], grid.shape[2])
+    assert k.sum() == pytest.approx(1000.0) and tissue._restraint_damping.sum() == pytest.approx(10.0)
+    assert k[0, 0] == pytest.approx(k[1, 1] / 4, rel=0.05) and k[0, 2] == pytest.approx(k[1, 2] / 2, rel=0.05)
+    ends = LatticeTissue(params(restraint={"stiffness": 1000.0, "face": "ends"}))
+    assert set(ends.restraint_nodes) == set(grid[0].ravel()) | set(grid[-1].ravel())
+

@@ -6,8 +6,10 @@ the object averaged over the substeps (N). Per substep:
 
 1. forces: gravity m g, drag −α m v, springs and aponeurosis links along their axis
    f = k (l − l0) + c (v_b − v_a)·n  (tension > 0, n = (x_b − x_a)/l; inactive ones skipped),
-   the tool coupling k_i (p_tool + r_i − x_i) + c_i (v_tool − v_i) on the attached nodes, with
-   the tool moving at constant velocity over the period: p_tool(s h) = p_tool + v_tool s h;
+   muscle B's restraint k_i (x̄_i − x_i) − c_i v_i in the table's plane (x and y only) on its
+   tied nodes (x̄_i their rest positions; none when there are no tied nodes), the tool coupling k_i (p_tool + r_i − x_i) + c_i (v_tool − v_i)
+   on the attached nodes, with the tool moving at constant velocity over the period:
+   p_tool(s h) = p_tool + v_tool s h;
 2. v ← v + h f / m  (fixed nodes have 1/m = 0);
 3. the table, by velocity projection, with Coulomb friction:
    - a node of the object's bottom face (``on_table``) stays on the table (two-sided
@@ -67,7 +69,8 @@ def spring_forces(x, v, spring_a, spring_b, stiffness, damping, rest_length, act
 
 @njit(cache=True)
 def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
-            active, tension, attach_nodes, attach_offset, attach_stiffness, attach_damping,
+            active, tension, restraint_nodes, restraint_anchor, restraint_stiffness, restraint_damping,
+            attach_nodes, attach_offset, attach_stiffness, attach_damping,
             tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """Advance (x, v) in place by ``n_sub`` substeps of ``h`` s (see the module docstring)."""
     n = x.shape[0]
@@ -78,6 +81,11 @@ def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, 
             force[i, 1] = -drag * mass[i] * v[i, 1]
             force[i, 2] = -mass[i] * (gravity + drag * v[i, 2])
         _accumulate_springs(x, v, spring_a, spring_b, stiffness, damping, rest_length, active, force, tension)
+        for m in range(restraint_nodes.shape[0]):
+            i = restraint_nodes[m]
+            for c in range(2):
+                force[i, c] += (restraint_stiffness[m] * (restraint_anchor[m, c] - x[i, c])
+                                - restraint_damping[m] * v[i, c])
         if coupled:
             elapsed = s * h
             for m in range(attach_nodes.shape[0]):
@@ -126,7 +134,8 @@ def spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_lengt
 
 
 def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
-                  active, tension, attach_nodes, attach_offset, attach_stiffness, attach_damping,
+                  active, tension, restraint_nodes, restraint_anchor, restraint_stiffness, restraint_damping,
+                  attach_nodes, attach_offset, attach_stiffness, attach_damping,
                   tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """numpy twin of :func:`advance` (same arguments, same arithmetic)."""
     tool_force[:] = 0.0
@@ -135,6 +144,8 @@ def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiff
         spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_length, active, force, tension)
         force -= drag * mass[:, None] * v
         force[:, 2] -= mass * gravity
+        force[restraint_nodes, :2] += (restraint_stiffness[:, None] * (restraint_anchor[:, :2] - x[restraint_nodes, :2])
+                                       - restraint_damping[:, None] * v[restraint_nodes, :2])  # tied nodes are distinct
         if coupled:
             tool_now = tool_pos + tool_vel * (s * h)
             f = (attach_stiffness[:, None] * (tool_now + attach_offset - x[attach_nodes])

@@ -28,8 +28,9 @@ pybullet 3.2.7):
   implicit step x_{k+1} = x_k + h v_{k+1}.
 - Muscle A's outer face is anchored to the world.
 
-The links, grip and drag are explicit forces from the state at the start of each period, as
-the lattice's coupling is.
+The links, grip, drag and muscle B's restraint (``tissue.restraint``) are explicit forces from
+the state at the start of each period, as the lattice's coupling is (the lattice applies them
+at every substep; here a period is one step).
 
 Material, matched to the lattice (Lamé λ = μ = 2E/5, ν = 1/4). PyBullet's stable Neo-Hookean
 energy linearises to Lamé μ_L = ¾ μ_NH and λ_L = λ_NH − ⅚ μ_L, so μ_NH = 4/3 μ_L and
@@ -184,7 +185,7 @@ class BulletTissue(TissueModel):
     # ------------------------------------------------------------------ API
 
     def step(self, dt: float, tool_pos: Any = None, tool_vel: Any = None) -> np.ndarray:
-        """Apply this period's link, grip and drag forces (from the current state) to the carriers.
+        """Apply this period's link, grip, restraint and drag forces (from the current state) to the carriers.
 
         Returns the force (N) the tool exerts on the object. In its own world the world is
         stepped here; in a shared one the caller steps it and then calls :meth:`world_stepped`.
@@ -196,6 +197,9 @@ class BulletTissue(TissueModel):
         spring_forces_numpy(x, v, self._link_nodes[:, 0], self._link_nodes[:, 1], self._link_stiffness,
                             self._link_damping, self._link_rest_length, self._intact, force, self._link_tension)
         force -= self.params.material.mass_damping * self._mass[:, None] * v
+        tied = self._restraint_nodes
+        force[tied, :2] += (self._restraint_stiffness[:, None] * (self._restraint_anchor[:, :2] - x[tied, :2])
+                            - self._restraint_damping[:, None] * v[tied, :2])
         tool_force = np.zeros(3)
         if tool_pos is not None:
             position = as_vector3(tool_pos, "tool_pos")

@@ -15,8 +15,8 @@ Damping: c = β k on every spring (``stiffness_damping`` β, s) and a drag −α
 
 Substeps. The explicit step h (semi-implicit Euler) is stable when h² ω² + 2 h γ < 4 (the
 scalar oscillator's exact bound, with c h/m < 2 as its damping part); ω² and γ are bounded by
-Gershgorin, ω² ≤ 2 max_i Σk_i/m_i and γ ≤ α + 2 max_i Σc_i/m_i over every spring, link and
-grip coupling at node i, which gives the stable step h_s = (√(γ² + 4ω²) − γ) / ω². A period
+Gershgorin, ω² ≤ 2 max_i Σk_i/m_i and γ ≤ α + 2 max_i Σc_i/m_i over every spring, link,
+restraint and grip coupling at node i, which gives the stable step h_s = (√(γ² + 4ω²) − γ) / ω². A period
 dt is integrated in n substeps, n the smallest integer with
 
     dt / n ≤ integration.max_substep   and   dt / n ≤ 0.9 h_s,
@@ -110,6 +110,8 @@ class LatticeTissue(TissueModel):
         c_sum = per_node(self._damping)
         k_sum[self._attach_nodes] += self._attach_stiffness
         c_sum[self._attach_nodes] += self._attach_damping
+        k_sum[self._restraint_nodes] += self._restraint_stiffness
+        c_sum[self._restraint_nodes] += self._restraint_damping
         free = ~self._fixed
         omega2 = 2.0 * np.max(k_sum[free] / self._mass[free])
         gamma = self.params.material.mass_damping + 2.0 * np.max(c_sum[free] / self._mass[free])
@@ -160,6 +162,8 @@ class LatticeTissue(TissueModel):
             gravity=p.gravity, drag=p.material.mass_damping,
             spring_a=self._spring_a, spring_b=self._spring_b, stiffness=self._stiffness, damping=self._damping,
             rest_length=self._rest_length, active=self._active, tension=self._tension,
+            restraint_nodes=self._restraint_nodes, restraint_anchor=self._restraint_anchor,
+            restraint_stiffness=self._restraint_stiffness, restraint_damping=self._restraint_damping,
             attach_nodes=self._attach_nodes, attach_offset=self._attach_offset,
             attach_stiffness=self._attach_stiffness, attach_damping=self._attach_damping,
             tool_pos=as_vector3(tool_pos, "tool_pos") if coupled else np.zeros(3),

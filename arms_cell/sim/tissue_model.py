@@ -9,9 +9,23 @@ muscles' grids (:mod:`arms_cell.sim.lattice`, which also lumps their masses).
 Boundary conditions (§II-B: the object "is rigidly fixed at one side but can move in the plane
 of the table"): muscle A's outer face is fixed; the bottom face of both muscles stays on the
 table (two-sided contact: it neither lifts off nor sinks) and slides on it with Coulomb
-friction μ (``table_friction``); every other node only may not go below the table. Muscle B
-needs no further restraint: with its links it is held by A (a test checks that B's in-plane
-drift under the pull stays small), and once the last link is cut the supervisor ends the pull. The aponeurosis is one link from node (i, k) of A's cutting
+friction μ (``table_friction``); every other node only may not go below the table.
+
+Muscle B's restraint (``restraint``), standing for the rest of the carcass the pulled muscle
+stays attached to (the paper's object is a piece on a table, free but for A's fixed side; a
+muscle of a real carcass is not): each node i of one face of B (its outer face y = outer_y_b,
+or its two ends x = x_min, x_max) is tied to its rest position x̄_i in the table's plane by
+
+    f_i = k_i (x̄_i − x_i) − c_i v_i   (x and y components; z is left to the table and gravity),
+    k_i = K w_i, c_i = C w_i,
+
+w_i the node's share of the face's area (a quarter of each quad around it), K = ``stiffness``
+(N/m) and C = ``damping`` (N s/m) the totals. A uniform displacement u of the face is thus held
+by −K u: with every link cut, a steady pull F moves the tied face by F / K. K = 0 leaves B free
+in the plane of the table, the paper's piece. The default K = 12.5 kN/m takes the rest of the
+carcass for a block of B's own tissue, of B's outer face's section A = 0.30 × 0.08 m² and as
+deep as B is wide (w ≈ 0.095 m): K ≈ E A / w = 50 kPa × 0.024 m² / 0.095 m; C = β K, the
+muscles' own spring damping (README, "Passage 5", for the sweep that tested it). The aponeurosis is one link from node (i, k) of A's cutting
 face to node (i, k) of B's (every ``stride_x``-th along x and ``stride_z``-th along z), of
 rest length the gap. With A_s the area of A's cutting face and L links, each link gets the
 share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), damping
@@ -81,6 +95,8 @@ class TissueModel(ABC):
         self._link_rest_length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
         self._intact = np.ones(self.n_links, dtype=np.bool_)
         self._link_tension = np.zeros(self.n_links)
+        self._restraint_nodes, self._restraint_stiffness, self._restraint_damping = self._restraint()
+        self._restraint_anchor = np.ascontiguousarray(self._nominal[self._restraint_nodes])
         self._x = self._nominal.copy()
         self._v = np.zeros_like(self._x)
         self.time = 0.0
@@ -132,6 +148,31 @@ class TissueModel(ABC):
         self._attach_damping = self.params.attachment.damping * share
         self._attach_weight = share
         return self._attach_nodes.copy()
+
+    def _restraint(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(nodes, k_i N/m, c_i N s/m) of B's restraint (module docstring); empty when K = C = 0."""
+        r = self.params.restraint
+        if r.stiffness == 0.0 and r.damping == 0.0:
+            return np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)
+        grid = self._index["B"]
+        faces = [grid[:, -1, :]] if r.face == "outer" else [grid[0, :, :], grid[-1, :, :]]
+        nodes = np.concatenate([face.ravel() for face in faces]).astype(np.int64)
+        area = np.concatenate([_node_areas(self._nominal[face]).ravel() for face in faces])
+        share = area / area.sum()
+        return nodes, r.stiffness * share, r.damping * share
+
+    @property
+    def restraint_nodes(self) -> np.ndarray:
+        """Indices of the muscle-B nodes tied to their rest positions (empty without a restraint)."""
+        return self._restraint_nodes.copy()
+
+    def restraint_force(self) -> np.ndarray:
+        """Total force (N, world; z = 0) the restraint exerts on muscle B now: Σ k_i (x̄_i − x_i) − c_i v_i
+        in x and y."""
+        nodes = self._restraint_nodes
+        force = (self._restraint_stiffness @ (self._restraint_anchor - self._x[nodes])
+                 - self._restraint_damping @ self._v[nodes])
+        return np.array([force[0], force[1], 0.0]) if nodes.size else np.zeros(3)
 
     def cut(self, knife_tip: Any, passage: int = -1) -> np.ndarray:
         """Apply the knife at ``knife_tip`` (m): cut links (swept from the previous tip), check damage.
@@ -271,6 +312,19 @@ def _surface_area(face: np.ndarray) -> float:
     p00, p10, p01, p11 = face[:-1, :-1], face[1:, :-1], face[:-1, 1:], face[1:, 1:]
     return float(0.5 * (np.linalg.norm(np.cross(p10 - p00, p11 - p00), axis=-1).sum()
                         + np.linalg.norm(np.cross(p11 - p00, p01 - p00), axis=-1).sum()))
+
+
+def _node_areas(face: np.ndarray) -> np.ndarray:
+    """(n, m) area (m²) of a structured (n, m, 3) surface lumped to its nodes: a quarter of each
+    quad (its two triangles' area) to each of its corners."""
+    p00, p10, p01, p11 = face[:-1, :-1], face[1:, :-1], face[:-1, 1:], face[1:, 1:]
+    quad = 0.5 * (np.linalg.norm(np.cross(p10 - p00, p11 - p00), axis=-1)
+                  + np.linalg.norm(np.cross(p11 - p00, p01 - p00), axis=-1))
+    nodes = np.zeros(face.shape[:2])
+    for part in ((slice(None, -1), slice(None, -1)), (slice(1, None), slice(None, -1)),
+                 (slice(None, -1), slice(1, None)), (slice(1, None), slice(1, None))):
+        nodes[part] += 0.25 * quad
+    return nodes
 
 
 def as_vector3(value: Any, name: str) -> np.ndarray:

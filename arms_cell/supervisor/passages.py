@@ -1,7 +1,7 @@
 """The passage state machine (§III-A): passages along the guide line at increasing depth.
 
 For each passage k at depth z_k (Table II): ACQUIRE a fresh guide line from the camera and
-fit it (7); APPROACH above its start at the approach height; DESCEND to the passage depth,
+fit it (7) (to its points at the passage's level, :meth:`Supervisor.level_points`); APPROACH above its start at the approach height; DESCEND to the passage depth,
 then fit the passage again to the latest line, so that the cut starts from the valley as it is
 then (with or without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up. The run is DONE
 when every link is cut (after the retreat), and FAILED when the guide line stays unavailable
@@ -148,11 +148,21 @@ class Supervisor:
         floor = self.params.table_height + self.params.table_clearance
         return max(depth - self.params.cut_clearance, floor)
 
+    def level_points(self, guide_line: np.ndarray, passage: int) -> np.ndarray:
+        """The points of ``guide_line`` within ``fit_level_band`` of the passage's depth, or the
+        whole line when fewer than 3 distinct x are. Where the object's end columns are deformed,
+        the line's end points can lie on the hull of a lower level (a bottom corner sticking out
+        further in x than the top one), whose y differs by the surface's lean and the valley's
+        opening; fitted with the rest they bend the whole curve (7) away from the valley."""
+        depth = self.depth_of(passage)
+        level = guide_line[np.abs(guide_line[:, 2] - depth) <= self.params.fit_level_band]
+        return level if len(np.unique(level[:, 0])) >= 3 else guide_line
+
     def plan(self, guide_line: np.ndarray, passage: int) -> tuple[PassageTrajectory, np.ndarray]:
         """Fit (7) to the line seen and time the passage (8)-(11); raises PassageRefused."""
         if guide_line is None or len(guide_line) < 3:
             raise PassageRefused(f"passage {passage}: guide line has {0 if guide_line is None else len(guide_line)} points, 3 needed")
-        coeffs = fit_quadratic(guide_line)
+        coeffs = fit_quadratic(self.level_points(guide_line, passage))
         margin = self.params.end_margin
         x_start, x_end = float(guide_line[0, 0]) - margin, float(guide_line[-1, 0]) + margin
         trajectory = PassageTrajectory.with_mean_speed(
