@@ -171,12 +171,20 @@ class BulletTissue(TissueModel):
             for grid, nodes in zip(self._grids, (self._index["A"], self._index["B"]))]
         self._split = self._index["B"].min()
         if p.material.gravity_preload and p.gravity > 0.0:
+            # B's restraint is off while the object settles and then holds it where it settled:
+            # its rest (the nominal geometry is no equilibrium of the Neo-Hookean bodies under gravity)
+            tied = self._restraint_nodes, self._restraint_stiffness, self._restraint_damping
+            self._restraint_nodes, self._restraint_stiffness, self._restraint_damping = (
+                np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+            self._restraint_anchor = np.zeros((0, 3))
             for _ in range(round(p.pybullet.settle_time / self._dt)):
                 self.step(self._dt)
                 if not self._owns_world:
                     client.stepSimulation()
                     self.world_stepped()
             self.time = 0.0
+            self._restraint_nodes, self._restraint_stiffness, self._restraint_damping = tied
+            self._restraint_anchor = np.ascontiguousarray(self._x[self._restraint_nodes])
         self.attach(p.attachment.point)
 
     def _read_positions(self) -> np.ndarray:
