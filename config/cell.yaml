@@ -148,8 +148,8 @@
       min_move_duration: 0.4
       # mean knife speed along the curve while cutting, m/s (number in [0.001, 1])
       cut_speed: 0.08
-      # the curve (7) is fitted to the guide-line points within this height of the passage's depth (to all of them when fewer than 3 are), m (number in [0, 1])
-      fit_level_band: 0.005
+      # the curve (7) is fitted to the guide-line points within this height of the passage's depth (to all of them when fewer than 3 are); 0: to every point, m (number in [0, 1])
+      fit_level_band: 0.0
       # passage runs this far beyond the line's ends (in x), m (number in [0, 0.1])
       end_margin: 0.006
       # give up when no guide line comes for this long, s (number in [0.01, 60])
@@ -229,10 +229,10 @@
         # tool-object coupling damping (total), N s/m (number in [0, 100000])
         damping: 10.0
       restraint:
-        # total stiffness of the restraint, split over the face's nodes by their share of its area, N/m (0: B is free in the plane of the table, the paper's piece); default: the rest of the carcass as a block of B's tissue as wide as B, E A / w = 50 kPa x 0.024 m^2 / 0.095 m (number in [0, 1e+07])
-        stiffness: 12500.0
-        # total damping of the restraint, split as the stiffness, N s/m (default: beta K, the muscles' own spring damping) (number in [0, 100000])
-        damping: 6.25
+        # total stiffness of the restraint, split over the face's nodes by their share of its area, N/m (0: B is free in the plane of the table, the paper's piece; 1.25e4: the rest of the carcass as a block of B's tissue as wide as B, E A / w) (number in [0, 1e+07])
+        stiffness: 0.0
+        # total damping of the restraint, split as the stiffness, N s/m (beta K = 5e-4 K: the muscles' own spring damping) (number in [0, 100000])
+        damping: 0.0
         # the face of muscle B that is tied: its outer face (y = outer_y_b) or its two ends (x = x_min and x = x_max) (string one of ['outer', 'ends'])
         face: outer
       cutting:

@@ -144,7 +144,7 @@ def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
     """End points of the line on a lower level (a deformed end column whose bottom corner sticks
     out further in x) do not bend the fitted curve: only points within fit_level_band of the
     passage's depth enter (7); with fewer than 3 there, the whole line does."""
-    supervisor = make()
+    supervisor = make(fit_level_band=0.005)
     x = np.linspace(0.25, 0.55, 30)
     line = np.column_stack([x, 0.2 + (x - 0.4) ** 2, np.full_like(x, 0.35)])
     line[[0, -1], 1] -= 0.008  # the lean's 8 mm at the table level
@@ -154,3 +154,4 @@ def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
     assert np.allclose(coeffs, [0.36, -0.8, 1.0], atol=1e-9)
     _, bent = supervisor.plan(line, 3)  # depth 0.31: no point near it, the whole line
     assert abs(bent[2] - 1.0) > 0.05
+    assert np.array_equal(make().level_points(line, 1), line)  # the default band 0: every point

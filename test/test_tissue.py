@@ -351,7 +351,8 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 
 
 def _scripted_run(backend: str, face: str = "outer") -> LatticeTissue:
-    tissue = LatticeTissue(params(integration={"kernel": backend}, restraint={"face": face}))
+    tissue = LatticeTissue(params(integration={"kernel": backend},
+                                  restraint={"face": face, "stiffness": 1.25e4, "damping": 6.25}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])
@@ -371,7 +372,7 @@ def test_runs_are_deterministic() -> None:
 
 @pytest.mark.parametrize("face", ["outer", "ends"])
 def test_numba_and_numpy_backends_agree(face: str) -> None:
-    """Springs, links, B's restraint (the default one, on either face), grip and table."""
+    """Springs, links, B's restraint (on either face), grip and table."""
     fast, reference = _scripted_run("numba", face), _scripted_run("numpy", face)
     assert fast.restraint_nodes.size > 0
     assert np.array_equal(fast.intact, reference.intact)

@@ -20,8 +20,9 @@ class SupervisorParams(ParamGroup):
     move_speed: float = param(0.15, "speed of approach/descent/retreat moves, m/s", 1e-3, 2.0)
     min_move_duration: float = param(0.4, "shortest approach/descent/retreat move, s", 0.01, 10.0)
     cut_speed: float = param(0.08, "mean knife speed along the curve while cutting, m/s", 1e-3, 1.0)
-    fit_level_band: float = param(0.005, "the curve (7) is fitted to the guide-line points within this height of "
-                                  "the passage's depth (to all of them when fewer than 3 are), m", 0.0, 1.0)
+    fit_level_band: float = param(0.0, "the curve (7) is fitted to the guide-line points within this height of "
+                                  "the passage's depth (to all of them when fewer than 3 are); 0: to every point, m",
+                                  0.0, 1.0)
     end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
     acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
     start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)

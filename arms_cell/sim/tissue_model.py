@@ -21,11 +21,13 @@ or its two ends x = x_min, x_max) is tied to its rest position x̄_i in the tabl
 
 w_i the node's share of the face's area (a quarter of each quad around it), K = ``stiffness``
 (N/m) and C = ``damping`` (N s/m) the totals. A uniform displacement u of the face is thus held
-by −K u: with every link cut, a steady pull F moves the tied face by F / K. K = 0 leaves B free
-in the plane of the table, the paper's piece. The default K = 12.5 kN/m takes the rest of the
-carcass for a block of B's own tissue, of B's outer face's section A = 0.30 × 0.08 m² and as
-deep as B is wide (w ≈ 0.095 m): K ≈ E A / w = 50 kPa × 0.024 m² / 0.095 m; C = β K, the
-muscles' own spring damping (README, "Passage 5", for the sweep that tested it). The aponeurosis is one link from node (i, k) of A's cutting
+by −K u: with every link cut, a steady pull F moves the tied face by F / K. K = 0, the default,
+leaves B free in the plane of the table: the paper's piece. K = 12.5 kN/m would take the rest of
+the carcass for a block of B's own tissue, of B's outer face's section A = 0.30 × 0.08 m² and as
+deep as B is wide (w ≈ 0.095 m): K ≈ E A / w = 50 kPa × 0.024 m² / 0.095 m, with C = β K, the
+muscles' own spring damping. It holds the pull at 100 N through passage 5, but it also keeps the
+valley from opening (1–3 mm per passage), which is what tells experiment 1 from experiment 2
+(README, "Muscle B's restraint", for the sweep). The aponeurosis is one link from node (i, k) of A's cutting
 face to node (i, k) of B's (every ``stride_x``-th along x and ``stride_z``-th along z), of
 rest length the gap. With A_s the area of A's cutting face and L links, each link gets the
 share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), damping

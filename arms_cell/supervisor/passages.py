@@ -150,10 +150,12 @@ class Supervisor:
 
     def level_points(self, guide_line: np.ndarray, passage: int) -> np.ndarray:
         """The points of ``guide_line`` within ``fit_level_band`` of the passage's depth, or the
-        whole line when fewer than 3 distinct x are. Where the object's end columns are deformed,
+        whole line when that band is 0 or fewer than 3 distinct x are in it. Where the object's end columns are deformed,
         the line's end points can lie on the hull of a lower level (a bottom corner sticking out
         further in x than the top one), whose y differs by the surface's lean and the valley's
         opening; fitted with the rest they bend the whole curve (7) away from the valley."""
+        if self.params.fit_level_band <= 0.0:
+            return guide_line
         depth = self.depth_of(passage)
         level = guide_line[np.abs(guide_line[:, 2] - depth) <= self.params.fit_level_band]
         return level if len(np.unique(level[:, 0])) >= 3 else guide_line
