@@ -126,7 +126,7 @@ def scene_section(runs: list[Run], out: Path) -> list[str]:
     if not cells:
         return ["Not drawn: no passage is known (see Problems met)."]
     text = [f"Rendered from the bag alone with PyBullet's software renderer ({CAMERA.width} x {CAMERA.height} px, "
-            "a fixed camera beyond the end of the cut, above the table), at the first and last period of each "
+            "a fixed camera beyond the end of the cut, just above the meat, looking back along the valley), at the first and last period of each "
             "passage's cutting phase: the arms at the joint positions recorded then, the meat from the muscles' "
             f"surfaces on {MEAT_MARKERS}, the aponeurosis links from {topics.LINK_MARKERS.name} (green intact, "
             "red cut) and the table. The arms' models:", ""]
