@@ -18,6 +18,7 @@ EXECUTABLES = {
     "recorder": "arms_cell.nodes.recorder:main",
     "cell": "arms_cell.launch:main",
     "report": "arms_cell.report.cli:main",
+    "sweep": "arms_cell.study.cli:main",
 }
 
 setup(

@@ -13,4 +13,5 @@ class ExitCode(IntEnum):
     NOT_SEPARATED = 1  #: the run ended without separating them (failed passages, timeout)
     BAD_CONFIGURATION = 2  #: refused before any motion: a parameter, file or pose is not valid
     NODE_FAILED = 3  #: a node died or fell silent; the sim stopped the arms safely
+    SOME_RUNS_FAILED = 1  #: sweep: some run of the study failed (the others have their results)
     INTERRUPTED = 130  #: Ctrl-C or SIGTERM

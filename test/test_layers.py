@@ -22,6 +22,7 @@ LAYERS: list[set[str]] = [
     {"supervisor"},  # the passages (plans with control's trajectories)
     {"cell"},  # the composition: tasks, timing, lockstep, in-process runner, metrics
     {"report"},  # figures from bags
+    {"study"},  # studies over many cells (SPEC, runs on Ray, table, report)
     {"nodes"},  # the rclpy nodes
     {"launch"},  # the launcher
 ]

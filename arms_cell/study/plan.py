@@ -1,0 +1,70 @@
+"""The runs of a study: every experiment × grid point × random sample, each validated by the
+cell's own specs and keyed by a hash of its fully resolved parameters."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass
+from typing import Any
+
+from arms_cell.config.cell import SPECS_BY_NAME, cell_params
+from arms_cell.config.files import layered_values
+from arms_cell.study.spec import EXPERIMENT_PARAMETER, StudySpec
+
+RUNNERS = ("process", "graph")
+KEY_LENGTH = 16  # hex digits of the SHA-256 kept in a run's key
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """One run: its place in the study, its key, what varies and every parameter's value."""
+
+    index: int
+    key: str
+    experiment: int
+    runner: str
+    factors: dict[str, Any]
+    values: dict[str, Any]
+
+
+def run_key(values: dict[str, Any], experiment: int, runner: str) -> str:
+    """The run's identity: a hash of its resolved parameters, experiment and runner."""
+    canonical = json.dumps({"values": values, "experiment": experiment, "runner": runner},
+                           sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()[:KEY_LENGTH]
+
+
+def plan_runs(spec: StudySpec, runner: str = "process") -> list[RunPlan]:
+    """Every run of ``spec``, in order, duplicates (same key) once.
+
+    Each run's values are the package's defaults, then the base files, then ``set``, the
+    grid point and the sample, then the experiment; a bad name or value raises the cell's own
+    ConfigError (its source says which part of the SPEC gave it) before anything runs.
+    """
+    if runner not in RUNNERS:
+        raise ValueError(f"runner {runner!r} is not one of {RUNNERS}")
+    base, origin = layered_values(spec.base, [], "cell", SPECS_BY_NAME)
+    points = [dict(zip(spec.grid, levels)) for levels in itertools.product(*spec.grid.values())]
+    plans: list[RunPlan] = []
+    seen: set[str] = set()
+    for experiment, point, sample in itertools.product(spec.experiments, points, spec.draws()):
+        layers = [(f"{spec.source} set", spec.fixed), (f"{spec.source} grid", point),
+                  (f"{spec.source} random", sample)]
+        values, where = dict(base), dict(origin)
+        for source, layer in layers:
+            values.update(layer)
+            where.update(dict.fromkeys(layer, source))
+        values[EXPERIMENT_PARAMETER] = experiment == 2
+        where[EXPERIMENT_PARAMETER] = f"{spec.source} experiments"
+        resolved = cell_params(values, where).values()
+        key = run_key(resolved, experiment, runner)
+        if key in seen:
+            continue
+        seen.add(key)
+        factors = {"experiment": experiment} if len(spec.experiments) > 1 else {}
+        factors.update(point)
+        factors.update(sample)
+        plans.append(RunPlan(len(plans), key, experiment, runner, factors, resolved))
+    return plans

@@ -1,0 +1,149 @@
+"""Studies on a local Ray with 2 CPUs: the sweep gives each cell's own summary, resumes without
+running anything twice, records failed runs while the others finish, and stops on Ctrl-C
+keeping what is finished. One Ray for the module (its start-up is most of the time)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import yaml
+
+import arms_cell
+from arms_cell.cell.runner import InProcessCell
+from arms_cell.config.cell import load_cell_params
+from arms_cell.study import cli
+from arms_cell.study.cluster import RayOptions, RaySession, run_plans
+from arms_cell.study.execute import execute_run
+from arms_cell.study.plan import RunPlan, plan_runs
+from arms_cell.study.results import finished_records, save_result
+from arms_cell.study.spec import parse_study
+
+pytestmark = pytest.mark.slow
+YOUNG, FORCE = "tissue.material.young_modulus", "pulling_controller.desired_force"
+SHORT = {"run.max_sim_time": 0.3}
+#: Keys of a summary that depend on the machine, not on the run (as in test_graph.py).
+OWN = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
+
+
+@pytest.fixture(scope="module")
+def local_ray(tmp_path_factory) -> Iterator[None]:
+    """A local Ray with 2 CPUs whose workers import this arms_cell and this test module."""
+    ray = pytest.importorskip("ray")
+    roots = [str(Path(arms_cell.__file__).parents[1]), str(Path(__file__).parent)]
+    os.environ["PYTHONPATH"] = os.pathsep.join([*roots, os.environ.get("PYTHONPATH", "")])
+    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="warning",
+             _temp_dir=str(tmp_path_factory.mktemp("ray")))
+    yield
+    ray.shutdown()
+
+
+def write_spec(path: Path, grid: dict) -> Path:
+    path.write_text(yaml.safe_dump({"set": SHORT, "grid": grid}))
+    return path
+
+
+def test_a_2x2_sweep_on_two_workers_gives_each_cells_own_summary_and_resumes(local_ray, tmp_path, capsys) -> None:
+    spec = write_spec(tmp_path / "s.yaml", {YOUNG: [4e4, 6e4], FORCE: [80, 120]})
+    out = tmp_path / "out"
+    start = time.perf_counter()
+    assert cli.main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    swept = time.perf_counter() - start
+    records = {r["key"]: r for r in map(json.loads, map(Path.read_text, out.glob("runs/*/record.json")))}
+    assert len(records) == 4 and {r["status"] for r in records.values()} == {"not separated"}
+    assert len({r["pid"] for r in records.values()}) == 2  # both workers ran cells
+    for record in records.values():
+        sets = [f"{name}={value}" for name, value in {**SHORT, **record["factors"]}.items()]
+        alone = json.loads(json.dumps(InProcessCell(load_cell_params([], sets, experiment=2)).run()))
+        swept_summary = json.loads((out / "runs" / record["key"] / "summary.json").read_text())
+        assert {k: v for k, v in swept_summary.items() if k not in OWN} == {k: v for k, v in alone.items() if k not in OWN}
+    assert len((out / "results.csv").read_text().splitlines()) == 5
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/record.json")}
+    capsys.readouterr()
+    write_spec(spec, {YOUNG: [4e4, 6e4], FORCE: [80, 120, 160]})  # one level more: two new runs
+    assert cli.main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    assert "6 runs, 4 already finished" in capsys.readouterr().err
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps  # nothing ran twice
+    assert len(list(out.glob("runs/*/record.json"))) == 6
+    print(f"2x2 sweep on 2 workers: {swept:.1f} s")
+
+
+def crashing(plan: RunPlan, run_dir: str, domain: int | None) -> dict:
+    """The real run, except that desired_force 61 kills its worker, 62 raises, 63 hangs (at the
+    default base)."""
+    force = plan.values[FORCE]
+    if force == 61:
+        os._exit(1)
+    if force == 62:
+        raise RuntimeError("a crash in the run")
+    if force == 63 and plan.values["pulling_arm.base_position"][1] == 0.4:
+        time.sleep(600)
+    return execute_run(plan, run_dir, domain)
+
+
+def test_failed_runs_are_recorded_while_the_others_finish(local_ray, tmp_path) -> None:
+    grid = {FORCE: [61, 62, 63, 100], "pulling_arm.base_position": [[0.0, 0.4, 0.0], [0.0, 0.5, 0.0]]}
+    plans = plan_runs(parse_study({"set": SHORT, "grid": grid}, "s.yaml", tmp_path))
+    out = tmp_path / "out"
+    with RaySession(RayOptions(workers=2)) as session:
+        assert run_plans(plans, out, session, 30.0, lambda plan, result: save_result(out, plan, result),
+                         execute=crashing)
+    records = finished_records(out, plans)
+    status = {(r["factors"][FORCE], tuple(r["factors"]["pulling_arm.base_position"])): r for r in records.values()}
+    assert len(status) == 8
+    assert status[100, (0.0, 0.4, 0.0)]["status"] == "not separated"
+    assert status[100, (0.0, 0.5, 0.0)]["status"] == "bad configuration"  # an invalid combination (preflight)
+    assert "pulling_arm.base_position" in status[100, (0.0, 0.5, 0.0)]["error"]
+    assert status[100, (0.0, 0.5, 0.0)]["exit_status"] == 2
+    assert {status[61, p]["status"] for p in ((0.0, 0.4, 0.0), (0.0, 0.5, 0.0))} == {"error"}
+    assert "a crash in the run" in status[62, (0.0, 0.4, 0.0)]["error"]
+    assert status[63, (0.0, 0.4, 0.0)]["status"] == "timeout"
+    assert status[63, (0.0, 0.5, 0.0)]["status"] == "bad configuration"
+
+
+def sleepy(plan: RunPlan, run_dir: str, domain: int | None) -> dict:
+    """The real run; desired_force 90 first sleeps for ten minutes."""
+    if plan.values[FORCE] == 90:
+        time.sleep(600)
+    return execute_run(plan, run_dir, domain)
+
+
+def test_ctrl_c_stops_the_sweep_keeping_the_finished_runs(local_ray, tmp_path) -> None:
+    plans = plan_runs(parse_study({"set": SHORT, "grid": {FORCE: [80, 90, 110]}}, "s.yaml", tmp_path))
+    out = tmp_path / "out"
+
+    def on_result(plan: RunPlan, result: dict) -> None:
+        save_result(out, plan, result)
+        if len(finished_records(out, plans)) == 2:  # the two quick runs are done, the sleeper is not
+            threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+
+    start = time.perf_counter()
+    with RaySession(RayOptions(workers=2)) as session:
+        assert not run_plans(plans, out, session, 600.0, on_result, execute=sleepy)
+    assert time.perf_counter() - start < 60.0
+    assert {r["factors"][FORCE] for r in finished_records(out, plans).values()} == {80, 110}
+    assert not (out / "runs" / plans[1].key).exists()
+
+
+@pytest.mark.integration
+def test_graph_runs_in_parallel_each_on_its_own_domain_give_the_in_process_summaries(local_ray, tmp_path) -> None:
+    if sys.platform != "linux":
+        pytest.skip("the graph runner is checked on Linux")
+    spec = write_spec(tmp_path / "s.yaml", {FORCE: [80, 120]})
+    out = tmp_path / "out"
+    assert cli.main([str(spec), "--out", str(out), "--workers", "2", "--runner", "graph"]) == 0
+    for record in map(json.loads, map(Path.read_text, out.glob("runs/*/record.json"))):
+        folder = out / "runs" / record["key"]
+        assert (folder / "bag").is_dir()
+        graph = json.loads((folder / "summary.json").read_text())
+        sets = [f"{name}={value}" for name, value in {**SHORT, **record["factors"]}.items()]
+        alone = json.loads(json.dumps(InProcessCell(load_cell_params([], sets, experiment=2)).run()))
+        assert {k: v for k, v in graph.items() if k not in OWN} == {k: v for k, v in alone.items() if k not in OWN}
