@@ -26,7 +26,7 @@ from arms_cell.study.results import run_dir
 
 #: ROS domains of graph runs, one per run in flight; the test suite's fixed domains are 61-95.
 GRAPH_DOMAINS = range(20, 60)
-CANCEL_GRACE = 45.0  # s a cancelled run gets to stop (a graph's launcher, its nodes) before its worker is killed
+CANCEL_GRACE = 45.0  # s a cancelled graph run gets to stop its launcher and nodes before its worker is killed
 POLL = 0.25  # s between checks of the runs in flight
 #: The environment of a local Ray: no usage statistics sent anywhere; workers at the normal
 #: priority (Ray renices them to 15, which loses every core to the other load of a shared machine).
@@ -64,8 +64,8 @@ class RaySession:
             self.temp_dir = tempfile.mkdtemp(prefix="arms_cell_ray_")
             cpus = (math.ceil(self.options.workers * self.options.cpus_per_run) if self.options.workers
                     else os.cpu_count() or 1)
-            ray.init(num_cpus=cpus, include_dashboard=False, _temp_dir=self.temp_dir, log_to_driver=False,
-                     logging_level="warning")
+            ray.init(num_cpus=cpus, include_dashboard=False, _temp_dir=self.temp_dir, _node_ip_address="127.0.0.1",
+                     log_to_driver=False, logging_level="warning")
         else:
             ray.init(address=self.options.address, log_to_driver=False, logging_level="warning")
         return self
@@ -149,8 +149,10 @@ def run_plans(plans: list[RunPlan], out: Path, session: RaySession, timeout_s: f
                 on_result(run.plan, {**result, "driver_wall_time_s": wall})
 
     def cancel(run: InFlight, ref: Any, now: float) -> None:
+        """A cell in its worker is killed with it; a graph run's task is interrupted, so that it
+        stops its launcher (killed with the worker only after CANCEL_GRACE)."""
         run.cancelled = now
-        ray.cancel(ref, force=False)
+        ray.cancel(ref, force=run.plan.runner != "graph")
 
     try:
         while pending or flying:

@@ -26,6 +26,7 @@ from arms_cell.study.outcome import ERROR_TAIL, STATUS_OF_EXIT, RunStatus, outco
 from arms_cell.study.plan import RunPlan
 
 LAUNCHER_STOP_TIMEOUT = 30.0  # s the launcher gets to stop its nodes after SIGINT
+POLL = 0.2  # s between two looks at the launcher
 
 
 def prepare_cell(plan: RunPlan) -> InProcessCell:
@@ -49,8 +50,9 @@ def run_graph(plan: RunPlan, run_dir: Path, domain: int | None) -> tuple[int, di
     log_path = run_dir / "launcher.log"
     with open(log_path, "w") as log:
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            code = process.wait()
+        try:  # polled: Ray's cancel interrupts the task between two calls, not inside a wait
+            while (code := process.poll()) is None:
+                time.sleep(POLL)
         except BaseException:
             process.send_signal(signal.SIGINT)
             try:
