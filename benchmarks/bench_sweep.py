@@ -1,7 +1,7 @@
 """The same N cells one after the other in this process, then on a local Ray with 2 workers;
 and what Ray itself costs: its start-up, a task's round trip, and each run's overhead.
 
-    python benchmarks/bench_sweep.py [--runs N] [--sim-time S]
+    python benchmarks/bench_sweep.py [--runs N (12)] [--sim-time S]
 
 Prints the machine's load average before and after: on a shared 2-core machine other work
 takes cores from both halves and lowers the speed-up.
@@ -30,7 +30,8 @@ def noop() -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=6)
+    parser.add_argument("--runs", type=int, default=12,
+                        help="cells in each half (12: each worker does 6, so its first run's import weighs little)")
     parser.add_argument("--sim-time", type=float, default=6.0, help="run.max_sim_time of each run, s")
     args = parser.parse_args()
     load_before = os.getloadavg()
