@@ -61,6 +61,13 @@ class CellParams(ParamGroup):
         return self.sim.control_period
 
     @property
+    def table_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """The table as a box: its centre and half extents (m), its top at the tissue's table height."""
+        sx, sy, sz = self.sim.table_size
+        x, y = self.sim.table_center_xy
+        return (x, y, self.tissue.geometry.table_height - sz / 2.0), (sx / 2.0, sy / 2.0, sz / 2.0)
+
+    @property
     def experiment(self) -> int:
         """The paper's experiment these parameters run: 2 with the online correction, else 1."""
         return 2 if self.cutting_controller.online_correction else 1

@@ -47,6 +47,10 @@ def quaternion(rotation: np.ndarray) -> Quaternion:
     return Quaternion(x=quat.x, y=quat.y, z=quat.z, w=quat.w)
 
 
+def vector3(v: np.ndarray) -> Vector3:
+    return Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
 def point(p: np.ndarray) -> Point:
     return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
 
@@ -59,9 +63,7 @@ def tf_message(stamp: Time, transforms: list[FrameTransform]) -> TFMessage:
     """tf2_msgs/TFMessage of frame edges (each child's pose in its parent)."""
     return TFMessage(transforms=[
         TransformStamped(header=header(stamp, t.parent), child_frame_id=t.child,
-                         transform=Transform(translation=Vector3(x=float(t.translation[0]), y=float(t.translation[1]),
-                                                                 z=float(t.translation[2])),
-                                             rotation=quaternion(t.rotation)))
+                         transform=Transform(translation=vector3(t.translation), rotation=quaternion(t.rotation)))
         for t in transforms])
 
 
@@ -69,8 +71,7 @@ def wrench_stamped(stamp: Time, wrench: np.ndarray, frame: str = WORLD_FRAME) ->
     f, m = wrench[:3], wrench[3:]
     return WrenchStamped(
         header=header(stamp, frame),
-        wrench=Wrench(force=Vector3(x=float(f[0]), y=float(f[1]), z=float(f[2])),
-                      torque=Vector3(x=float(m[0]), y=float(m[1]), z=float(m[2]))),
+        wrench=Wrench(force=vector3(f), torque=vector3(m)),
     )
 
 
@@ -80,7 +81,7 @@ def wrench_of(msg: WrenchStamped) -> np.ndarray:
 
 
 def vector3_stamped(stamp: Time, vector: np.ndarray) -> Vector3Stamped:
-    return Vector3Stamped(header=header(stamp), vector=Vector3(x=float(vector[0]), y=float(vector[1]), z=float(vector[2])))
+    return Vector3Stamped(header=header(stamp), vector=vector3(vector))
 
 
 def path(stamp: Time, points: np.ndarray | None) -> Path:

@@ -79,6 +79,7 @@ class SimNode(DrainingNode):
         self.discovered_at: float | None = None
         self.stopping = False
         self.reset_periodic()
+        self.surfaces = {m: self.scene.tissue.surface_triangles(m) for m in ("A", "B")}  # fixed topology
         self.pose_every = max(1, int(round(TOOL_POSE_PERIOD / self.dt)))
         self.clock_every = max(1, int(round(self.params.sim.clock_period / self.dt)))
         self.marker_every = max(1, int(round(self.params.sim.marker_period / self.dt)))
@@ -202,16 +203,15 @@ class SimNode(DrainingNode):
             if self.params.sim.meat_markers:
                 x = tissue.positions
                 self.meat_pub.publish(convert.meat_markers(
-                    stamp, {m: x[tissue.surface_triangles(m)] for m in ("A", "B")}))
+                    stamp, {muscle: x[triangles] for muscle, triangles in self.surfaces.items()}))
             self.status_pub.publish(self.status(stamp))
         self.waiting_since = time.monotonic()
 
     def publish_fixed_frames(self) -> None:
         """Once, latched: /tf_static (world -> table top centre, world -> each arm's base) and
         each arm's robot description."""
-        sim = self.params.sim
-        table = FrameTransform(WORLD_FRAME, TABLE_FRAME, np.eye(3),
-                               np.array([*sim.table_center_xy, self.params.tissue.geometry.table_height]))
+        table = FrameTransform(WORLD_FRAME, TABLE_FRAME, np.eye(3),  # the table's top centre
+                               np.array([*self.params.sim.table_center_xy, self.params.tissue.geometry.table_height]))
         edges = [table] + [self.frames[arm].static() for arm in ARM_NAMES]
         self.latched_pubs = {topic.name: self.publisher(topic) for topic in (topics.TF_STATIC,
                                                                              *DESCRIPTION_TOPICS.values())}

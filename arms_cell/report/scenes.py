@@ -162,7 +162,6 @@ def _nearest(bag: Path, names: list[str], t_ns: int, window_ns: int) -> dict[str
 
 
 def _table(params: CellParams) -> Box:
-    """The table box of the parameters, its top at the tissue's table height."""
-    sx, sy, sz = params.sim.table_size
-    x, y = params.sim.table_center_xy
-    return Box((x, y, params.tissue.geometry.table_height - sz / 2.0), (sx / 2.0, sy / 2.0, sz / 2.0), TABLE_RGBA)
+    """The table box of the parameters."""
+    centre, half = params.table_box
+    return Box(centre, half, TABLE_RGBA)

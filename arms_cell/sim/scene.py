@@ -57,7 +57,7 @@ class Scene:
             self.client.resetSimulation(pybullet.RESET_USE_DEFORMABLE_WORLD)
         self.client.setGravity(0.0, 0.0, -sim.gravity)
         self.client.setTimeStep(self.dt)
-        self._add_table(tissue.geometry.table_height)
+        self._add_table()
         self.tissue: TissueModel = (BulletTissue(tissue, self.dt, self.client, self.table) if soft
                                     else LatticeTissue(tissue))
         self.models: dict[str, ArmModel] = {arm: load_arm(params.arm(arm)) for arm in ARM_NAMES}
@@ -77,13 +77,11 @@ class Scene:
         self._readings = {arm: self._read(arm) for arm in ARM_NAMES}
         self.tissue.cut(self._readings["cutting_arm"].tool_position, passage=0)
 
-    def _add_table(self, top: float) -> None:
-        size = np.asarray(self.params.sim.table_size, dtype=float)
-        half = (size / 2.0).tolist()
-        centre = [*self.params.sim.table_center_xy, top - size[2] / 2.0]
-        shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
-        visual = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.8, 0.8, 1])
-        self.table = self.client.createMultiBody(0.0, shape, visual, basePosition=centre)
+    def _add_table(self) -> None:
+        centre, half = self.params.table_box
+        shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half))
+        visual = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=list(half), rgbaColor=[0.8, 0.8, 0.8, 1])
+        self.table = self.client.createMultiBody(0.0, shape, visual, basePosition=list(centre))
 
     @property
     def time(self) -> float:
