@@ -77,6 +77,19 @@
       min_points: 5
       # x half-width of a column when finding the top of the surface, m (number in [0.0001, 0.1])
       column_half_width: 0.012
+      # image width (vision.source camera), pixels (integer in [16, 4096])
+      width: 320
+      # image height (vision.source camera), pixels (integer in [16, 4096])
+      height: 240
+      # vertical field of view (vision.source camera), deg (number in [5, 150])
+      fov_y: 60.0
+      # near clipping distance of the rendering (vision.source camera), m (number in [0.001, 10])
+      near: 0.05
+      # far clipping distance of the rendering (vision.source camera), m (number in [0.01, 100])
+      far: 2.0
+    vision:
+      # geometric: read off the intact links' nodes (the paper's equivalent visual primitive); camera: extracted from the images of the eye-in-hand camera on camera_arm (string one of ['geometric', 'camera'])
+      source: geometric
     cutting_controller:
       # null-space damping of the secondary task Z, 1/s (number in [0, 1000])
       null_damping: 10.0

@@ -1,4 +1,4 @@
-"""Parameters of the simulated camera (§II-D)."""
+"""Parameters of the simulated camera (§II-D) and of where the guide line comes from."""
 
 from __future__ import annotations
 
@@ -20,7 +20,23 @@ class CameraParams(ParamGroup):
     min_points: int = param(5, "fewer points than this: no guide line (a quadratic needs 3)", 3, 10000)
     column_half_width: float = param(0.012, "x half-width of a column when finding the top of the surface, m",
                                      1e-4, 0.1)
+    width: int = param(320, "image width (vision.source camera), pixels", 16, 4096)
+    height: int = param(240, "image height (vision.source camera), pixels", 16, 4096)
+    fov_y: float = param(60.0, "vertical field of view (vision.source camera), deg", 5.0, 150.0)
+    near: float = param(0.05, "near clipping distance of the rendering (vision.source camera), m", 1e-3, 10.0)
+    far: float = param(2.0, "far clipping distance of the rendering (vision.source camera), m", 0.01, 100.0)
 
     def check(self) -> None:
         if self.min_points > self.samples:
             raise ConfigError("min_points", self.min_points, f"an integer <= camera.samples = {self.samples}")
+        if self.far <= self.near:
+            raise ConfigError("far", self.far, f"a distance > camera.near = {self.near} m")
+
+
+@dataclass(frozen=True)
+class VisionParams(ParamGroup):
+    """Where the guide line comes from."""
+
+    source: str = param("geometric", "geometric: read off the intact links' nodes (the paper's equivalent visual "
+                        "primitive); camera: extracted from the images of the eye-in-hand camera on camera_arm",
+                        choices=("geometric", "camera"))

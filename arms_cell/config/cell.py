@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from arms_cell.config.arms import PULLING_ARM_DEFAULTS, ArmParams
-from arms_cell.config.camera import CameraParams
+from arms_cell.config.camera import CameraParams, VisionParams
 from arms_cell.config.control import CuttingControllerParams, PullingControllerParams
 from arms_cell.config.files import layered_values
 from arms_cell.config.recorder import RecorderParams
@@ -38,6 +38,7 @@ class CellParams(ParamGroup):
     sim: SimParams = nested(SimParams)
     lockstep: LockstepParams = nested(LockstepParams)
     camera: CameraParams = nested(CameraParams)
+    vision: VisionParams = nested(VisionParams)
     cutting_controller: CuttingControllerParams = nested(CuttingControllerParams)
     pulling_controller: PullingControllerParams = nested(PullingControllerParams)
     supervisor: SupervisorParams = nested(SupervisorParams)
@@ -79,8 +80,8 @@ SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
 
 #: The groups each node declares (and validates) as ROS parameters.
 NODE_GROUPS: dict[str, tuple[str, ...]] = {
-    "sim": ("cutting_arm", "pulling_arm", "run", "sim", "lockstep", "camera", "tissue"),
-    "vision": ("cutting_arm", "sim", "camera"),
+    "sim": ("cutting_arm", "pulling_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
+    "vision": ("cutting_arm", "sim", "camera", "vision"),
     "cutting_controller": ("cutting_arm", "sim", "camera", "cutting_controller"),
     "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "pulling_controller"),
     "supervisor": ("cutting_arm", "sim", "camera", "supervisor"),
