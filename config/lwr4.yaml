@@ -52,3 +52,10 @@ tools:
     frame: gripper_tip
     r7: 0.10
     mass: 0.3
+  camera:                  # camera arm: the eye-in-hand camera of §II-D (REP 103 frames)
+    urdf: lwr4_camera.urdf
+    frame: camera_color_optical_frame   # optical frame (the tool frame): z forward = z_7, x right, y down
+    body_frame: camera_link             # body frame: x forward = z_7, y left, z up
+    r7: 0.045              # m, flange to the optical centre along z_7 (bracket 20 mm + body depth)
+    mass: 0.3              # kg, a RealSense D435-class camera with its bracket, at the body's centre
+    box: [0.025, 0.09, 0.025]   # m, body depth (x), width (y), height (z) in camera_link

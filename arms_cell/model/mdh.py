@@ -22,13 +22,21 @@ def rot_x(angle: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Tool:
-    """A tool on joint 7: its frame name, offset r_7 (m) along z_7, and lumped mass (kg)."""
+    """A tool on joint 7: its frame name, offset r_7 (m) along z_7, and lumped mass (kg).
+
+    A camera also names its body frame ``body_frame`` (REP 103 body: x forward along z_7,
+    y left, z up) at the offset r_7, with the tool frame its optical frame at the same point
+    (REP 103 optical: z forward, x right, y down), and the size of its body ``box`` (m, along
+    the body frame's x, y, z; the box lies behind the optical centre, between it and the flange).
+    """
 
     name: str
     urdf: str
     frame: str
     r7: float
     mass: float
+    body_frame: str | None = None
+    box: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -100,11 +108,16 @@ def load_description(path: str | Path | None = None) -> ArmDescription:
         )
     try:
         tool_map = {
-            name: Tool(name, str(t["urdf"]), str(t["frame"]), float(t["r7"]), float(t["mass"]))
+            name: Tool(name, str(t["urdf"]), str(t["frame"]), float(t["r7"]), float(t["mass"]),
+                       str(t["body_frame"]) if "body_frame" in t else None,
+                       tuple(float(v) for v in t["box"]) if "box" in t else None)
             for name, t in tools.items()
         }
     except (KeyError, TypeError, ValueError) as exc:
         raise ModelFileError(str(path), f"malformed tool entry: {exc}") from exc
+    for name, tool in tool_map.items():
+        if (tool.body_frame is None) != (tool.box is None) or (tool.box is not None and len(tool.box) != 3):
+            raise ModelFileError(str(path), f"tool '{name}': a camera gives both body_frame and box [x, y, z]")
     return ArmDescription(
         alpha=alpha,
         d=d,

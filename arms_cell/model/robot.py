@@ -128,6 +128,33 @@ class ArmModel:
         placement = self.data.oMf[self.tool_id]
         return placement.rotation.copy(), placement.translation.copy()
 
+    def link_points(self, q: np.ndarray) -> np.ndarray:
+        """The chain's points in the world at ``q``: the 7 joint origins then the tool point, (8, 3) m
+        (the links lie between consecutive points)."""
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        joints = [self.data.oMi[j].translation for j in range(1, self.model.njoints)]
+        return np.array([*joints, self.data.oMf[self.tool_id].translation])
+
+    def inverse_kinematics(self, rotation: np.ndarray, position: np.ndarray, q_seed: np.ndarray,
+                           q_rest: np.ndarray | None = None, iterations: int = 30,
+                           tolerance: float = 1e-10) -> np.ndarray:
+        """Joint positions (rad) putting the tool at (``rotation``, ``position``), by Newton steps
+        from ``q_seed``: q += J+ Delta x + P (q_rest - q), Delta x = [p^d - p; log3(R^d R^T)] and
+        P = I - J+ J (no null-space term without ``q_rest``: the least-norm path from the seed)."""
+        q = np.asarray(q_seed, dtype=float).copy()
+        for _ in range(iterations):
+            current, point = self.tool_pose(q)
+            error = np.concatenate([np.asarray(position) - point, pin.log3(np.asarray(rotation) @ current.T)])
+            jac = self.jacobian(q)
+            jac_pinv = np.linalg.pinv(jac)
+            step = jac_pinv @ error
+            if q_rest is not None:
+                step += (np.eye(self.dof) - jac_pinv @ jac) @ (np.asarray(q_rest) - q)
+            q += step
+            if float(error @ error) < tolerance**2:
+                break
+        return q
+
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """6x7 LOCAL_WORLD_ALIGNED Jacobian of the tool frame."""
         return pin.computeFrameJacobian(

@@ -61,6 +61,47 @@ def _visual_sphere(radius: float) -> str:
     )
 
 
+def _visual_box(size: np.ndarray, centre: np.ndarray) -> str:
+    """A box of ``size`` (m) centred at ``centre`` in the link frame (for viewers only)."""
+    return (
+        f'    <visual>\n      <origin xyz="{_vec(centre)}" rpy="0 0 0"/>\n'
+        f'      <geometry><box size="{_vec(size)}"/></geometry>\n'
+        f'      <material name="camera_grey"><color rgba="0.2 0.2 0.2 1.0"/></material>\n    </visual>\n'
+    )
+
+
+def _fixed_joint(parent: str, child: str, xyz: np.ndarray, rpy: np.ndarray) -> str:
+    return (
+        f'  <joint name="{child}_joint" type="fixed">\n'
+        f'    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
+        f'    <origin xyz="{_vec(xyz)}" rpy="{_vec(rpy)}"/>\n  </joint>\n'
+    )
+
+
+def _camera(tool: Tool) -> str:
+    """The camera on the flange: ``camera_link`` at r_7 along z_7 turned by Rot_y(-pi/2) (its x
+    along z_7, its y along y_7), holding the body (a box behind the optical centre, its mass at
+    the box's centre, inertia m (b^2 + c^2) / 12 about each axis), and the massless optical frame
+    at the same point turned by rpy (-pi/2, 0, -pi/2): z_opt = x_body, x_opt = -y_body, y_opt = -z_body."""
+    assert tool.body_frame is not None and tool.box is not None
+    box = np.asarray(tool.box)
+    centre = np.array([-box[0] / 2.0, 0.0, 0.0])
+    inertia = tool.mass / 12.0 * np.diag([box[1] ** 2 + box[2] ** 2, box[0] ** 2 + box[2] ** 2,
+                                          box[0] ** 2 + box[1] ** 2])
+    half_pi = np.pi / 2.0
+    return (
+        _fixed_joint("link_7", tool.body_frame, np.array([0.0, 0.0, tool.r7]), np.array([0.0, -half_pi, 0.0]))
+        + f'  <link name="{tool.body_frame}">\n'
+        + _inertial(tool.mass, centre, inertia)
+        + _visual_box(box, centre)
+        + "  </link>\n"
+        + _fixed_joint(tool.body_frame, tool.frame, np.zeros(3), np.array([-half_pi, 0.0, -half_pi]))
+        + f'  <link name="{tool.frame}">\n'
+        + _inertial(0.0, np.zeros(3), np.zeros((3, 3)))
+        + "  </link>\n</robot>\n"
+    )
+
+
 def urdf_text(arm: ArmDescription, tool: Tool) -> str:
     """The URDF of one LWR carrying ``tool``."""
     out = [
@@ -96,6 +137,9 @@ def urdf_text(arm: ArmDescription, tool: Tool) -> str:
             + _visual_capsule(next_r, HOUSING_RADIUS, next_along)
             + "  </link>\n"
         )
+    if tool.body_frame is not None:
+        out.append(_camera(tool))
+        return "".join(out)
     rod = tool.mass * (3 * TOOL_ROD_RADIUS**2 + tool.r7**2) / 12.0
     out.append(
         f'  <joint name="{tool.frame}_joint" type="fixed">\n'
