@@ -27,6 +27,17 @@
       base_rpy: [0.0, 0.0, 0.0]
       # joint positions at start, rad (list of number of length 7 in [-3.14159, 3.14159])
       initial_posture: [-0.3637, -0.0778, 0.0791, 1.3616, -0.0062, -1.7025, -0.2857]
+    camera_arm:
+      # URDF file (absolute, or relative to share/arms_cell/urdf) (string)
+      urdf: lwr4_camera.urdf
+      # tool frame name in the URDF (string)
+      tool_frame: camera_color_optical_frame
+      # base position in the world, m (list of number of length 3 in [-2, 2])
+      base_position: [0.9, 0.2, 0.4]
+      # base roll-pitch-yaw, rad (list of number of length 3 in [-3.14159, 3.14159])
+      base_rpy: [0.0, 0.0, 3.141592653589793]
+      # joint positions at start, rad (list of number of length 7 in [-3.14159, 3.14159])
+      initial_posture: [0.0166, -0.553, 0.0001, 1.0059, 0.0, -1.5827, 1.5875]
     run:
       # stop the run after this much simulated time, s (number in [0.1, 3600])
       max_sim_time: 90.0
@@ -146,6 +157,31 @@
       max_travel: 0.25
       # stop-spring stiffness beyond max_travel, N/m (number in [0, 1e+06])
       travel_stiffness: 5000.0
+    camera_controller:
+      # null-space damping of the secondary task Z, 1/s (number in [0, 1000])
+      null_damping: 10.0
+      # null-space pull toward the initial posture, 1/s^2 (critically damped with null_damping 10 1/s: the posture does not drift over the passages) (number in [0, 10000])
+      null_stiffness: 25.0
+      # damping of the pseudo-inverse J+ (in the units of J) (number in [0, 1])
+      pinv_damping: 0.001
+      # K_p, translation, 1/s^2 (number in [0, 1e+06])
+      kp_position: 900.0
+      # K_d, translation, 1/s (number in [0, 10000])
+      kd_position: 60.0
+      # K_p, rotation, 1/s^2 (number in [0, 1e+06])
+      kp_orientation: 400.0
+      # K_d, rotation, 1/s (number in [0, 10000])
+      kd_orientation: 40.0
+      # z of the optical centre in the world (0.35 m above the meat's top; fixed: the camera does not follow the knife's descents), m (number in [-1, 3])
+      camera_height: 0.7
+      # the camera looks this far ahead of the knife along its travel in x, m (number in [0, 0.5])
+      lead: 0.05
+      # the aim's x is clamped to [aim_x_min, aim_x_max] (at 0.35 m over the top, the default image spans +-0.27 m in x: the whole valley x 0.25..0.55 m stays in view), m (number in [-3, 3])
+      aim_x_min: 0.3
+      # upper end of the aim's x, m (number in [-3, 3])
+      aim_x_max: 0.5
+      # T of the aim's critically damped filter (a ramp at v lags 2 T v), s (number in [0.001, 10])
+      smoothing_time: 0.15
     supervisor:
       # passage depths z_k (Table II), m (list of number in [0, 1])
       depths: [0.35, 0.33, 0.31, 0.29, 0.27]

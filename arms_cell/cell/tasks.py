@@ -1,7 +1,8 @@
 """What each arm's controller does every control period, given the supervisor's decision.
 
-These are the cores of the ``cutting_controller`` and ``pulling_controller`` nodes and of the
-in-process runner: they take plain arrays and a :class:`SupervisorTick`, and return torques.
+These are the cores of the ``cutting_controller``, ``pulling_controller`` and ``camera_controller``
+nodes and of the in-process runner: they take plain arrays and a :class:`SupervisorTick`, and
+return torques.
 """
 
 from __future__ import annotations
@@ -10,10 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from arms_cell.config.control import CuttingControllerParams, PullingControllerParams
+from arms_cell.config.control import CameraControllerParams, CuttingControllerParams, PullingControllerParams
 from arms_cell.control.cartesian import HoldTarget, TorqueOutput
-from arms_cell.control.computed_torque import ComputedTorqueController
+from arms_cell.control.computed_torque import CartesianComputedTorque, ComputedTorqueController
 from arms_cell.control.impedance import ImpedanceController
+from arms_cell.control.reference_filter import CriticallyDampedFilter
 from arms_cell.control.trajectory import PassageTrajectory, TrajectoryPoint
 from arms_cell.model.robot import ArmModel
 from arms_cell.supervisor.passages import Phase
@@ -75,3 +77,46 @@ class PullingArmTask:
             self.reference = HoldTarget(self.model.tool_pose(q)[1], self.reference.rotation)
         self.controller.pulling = tick.pulling
         return self.controller.torque(q, v, self.reference, wrench)
+
+
+#: The camera's orientation: optical z along world -z (looking down), optical x along world +x
+#: (image right = +x), so optical y = z x x = world -y (image down = -y).
+CAMERA_LOOKING_DOWN = np.diag([1.0, -1.0, -1.0])
+
+
+class CameraArmTask:
+    """The camera arm (§II-D): computed torque (15)-(17) on the optical frame, looking straight
+    down from ``camera_height`` at the aim ahead of the knife.
+
+    The aim is the knife's set point at t moved ``lead`` along its travel in x (the sign of
+    x_end - x_start of the current passage, else of the last one: +x before the first), its x
+    clamped to [aim_x_min, aim_x_max], at z = camera_height; the position reference is the aim
+    through :class:`CriticallyDampedFilter` (T = ``smoothing_time``), started at rest at the
+    camera's position at the first command, with its velocity and acceleration fed forward; the orientation is held at :data:`CAMERA_LOOKING_DOWN`. Call it once
+    per control period, in time order: the reference depends on the aims so far.
+    """
+
+    def __init__(self, model: ArmModel, params: CameraControllerParams, q_rest: np.ndarray) -> None:
+        self.model = model
+        self.params = params
+        self.controller = CartesianComputedTorque(model, params, q_rest)
+        self.reference = CriticallyDampedFilter(params.smoothing_time)
+        self.direction = 1.0
+
+    def aim(self, t: float, tick: SupervisorTick) -> np.ndarray:
+        """The point the camera is to be over at time ``t`` (s), before smoothing (m)."""
+        motion = tick.segment.motion
+        if isinstance(motion, PassageTrajectory):
+            self.direction = float(np.sign(motion.end[0] - motion.start[0]))
+        knife = tick.segment.sample(t).position
+        x = np.clip(knife[0] + self.direction * self.params.lead, self.params.aim_x_min, self.params.aim_x_max)
+        return np.array([x, knife[1], self.params.camera_height])
+
+    def command(self, t: float, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> TorqueOutput:
+        """Torques at time ``t`` (s) for the state (q, q_dot)."""
+        state = self.model.state(q, v)
+        if self.reference.time is None:
+            self.reference.reset(t, state.position)
+        position, velocity, acceleration = self.reference.update(t, self.aim(t, tick))
+        target = HoldTarget(position, CAMERA_LOOKING_DOWN, velocity, acceleration)
+        return self.controller.torque(q, v, target, state)

@@ -36,3 +36,20 @@ PULLING_ARM_DEFAULTS = {
     "base_position": [0.0, 0.4, 0.0],
     "initial_posture": [-0.3637, -0.0778, 0.0791, 1.3616, -0.0062, -1.7025, -0.2857],
 }
+
+
+#: The camera arm (§II-D: "a supplementary robot, equipped with an eye-in-hand camera"): base on a
+#: 0.40 m pedestal at (0.90, 0.20) m, 0.35 m beyond the meat's far end (x 0.55 m) and 0.20 m beyond
+#: the table's, facing -x (yaw pi) down the valley (y 0.2 m). The model's shoulder is at its base
+#: (Table I: r_1 = 0), so from the floor the wrist, 45 mm above a camera 0.35 m over the meat's
+#: top (z 0.70 m), would be 94 % of the reach (0.79 m) straight up; on the pedestal it is 0.69 m
+#: (88 %) away at the farthest aim (x 0.30 m). Initial posture: the optical frame at the first aim
+#: (0.30, 0.19, 0.70) m looking straight down (optical x = world x), elbow up, joint 6 29 deg
+#: from its limit (the nearest).
+CAMERA_ARM_DEFAULTS = {
+    "urdf": "lwr4_camera.urdf",
+    "tool_frame": "camera_color_optical_frame",
+    "base_position": [0.90, 0.20, 0.40],
+    "base_rpy": [0.0, 0.0, math.pi],
+    "initial_posture": [0.0166, -0.553, 0.0001, 1.0059, 0.0, -1.5827, 1.5875],
+}

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from arms_cell.config.arms import PULLING_ARM_DEFAULTS, ArmParams
+from arms_cell.config.arms import CAMERA_ARM_DEFAULTS, PULLING_ARM_DEFAULTS, ArmParams
 from arms_cell.config.camera import CameraParams, VisionParams
-from arms_cell.config.control import CuttingControllerParams, PullingControllerParams
+from arms_cell.config.control import CameraControllerParams, CuttingControllerParams, PullingControllerParams
 from arms_cell.config.files import layered_values
 from arms_cell.config.recorder import RecorderParams
 from arms_cell.config.sim import LockstepParams, RunParams, SimParams
@@ -25,7 +25,9 @@ from arms_cell.config.supervisor import SupervisorParams
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 
+#: The arms of every cell; ``CellParams.arm_names`` adds the camera arm when it carries the camera.
 ARM_NAMES = ("cutting_arm", "pulling_arm")
+CAMERA_ARM = "camera_arm"
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,7 @@ class CellParams(ParamGroup):
 
     cutting_arm: ArmParams = nested(ArmParams)
     pulling_arm: ArmParams = nested(ArmParams, **PULLING_ARM_DEFAULTS)
+    camera_arm: ArmParams = nested(ArmParams, **CAMERA_ARM_DEFAULTS)
     run: RunParams = nested(RunParams)
     sim: SimParams = nested(SimParams)
     lockstep: LockstepParams = nested(LockstepParams)
@@ -41,6 +44,7 @@ class CellParams(ParamGroup):
     vision: VisionParams = nested(VisionParams)
     cutting_controller: CuttingControllerParams = nested(CuttingControllerParams)
     pulling_controller: PullingControllerParams = nested(PullingControllerParams)
+    camera_controller: CameraControllerParams = nested(CameraControllerParams)
     supervisor: SupervisorParams = nested(SupervisorParams)
     tissue: TissueParams = nested(TissueParams)
     recorder: RecorderParams = nested(RecorderParams)
@@ -50,9 +54,15 @@ class CellParams(ParamGroup):
             raise ConfigError("tissue.gravity", self.tissue.gravity,
                               f"= sim.gravity = {self.sim.gravity} with tissue.backend pybullet (one world)")
 
+    @property
+    def arm_names(self) -> tuple[str, ...]:
+        """The arms in the cell: the cutting and pulling arms, and the camera arm when the guide
+        line comes from its camera (vision.source camera)."""
+        return (*ARM_NAMES, CAMERA_ARM) if self.vision.source == "camera" else ARM_NAMES
+
     def arm(self, name: str) -> ArmParams:
-        """The parameters of arm ``name`` ("cutting_arm" or "pulling_arm")."""
-        if name not in ARM_NAMES:
+        """The parameters of arm ``name`` ("cutting_arm", "pulling_arm" or "camera_arm")."""
+        if name not in (*ARM_NAMES, CAMERA_ARM):
             raise KeyError(name)
         return getattr(self, name)
 
@@ -80,10 +90,11 @@ SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
 
 #: The groups each node declares (and validates) as ROS parameters.
 NODE_GROUPS: dict[str, tuple[str, ...]] = {
-    "sim": ("cutting_arm", "pulling_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
+    "sim": ("cutting_arm", "pulling_arm", "camera_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
     "vision": ("cutting_arm", "sim", "camera", "vision"),
     "cutting_controller": ("cutting_arm", "sim", "camera", "cutting_controller"),
     "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "pulling_controller"),
+    "camera_controller": ("cutting_arm", "camera_arm", "sim", "camera", "vision", "camera_controller"),
     "supervisor": ("cutting_arm", "sim", "camera", "supervisor"),
     "recorder": ("recorder",),
 }

@@ -21,13 +21,30 @@ class RedundancyParams(ParamGroup):
 
 
 @dataclass(frozen=True)
-class CuttingControllerParams(RedundancyParams):
-    """Cartesian computed torque (15)-(17) and the online visual correction (18)-(19)."""
+class PoseTaskParams(RedundancyParams):
+    """Gains of the Cartesian computed torque (15)-(17) of a tool pose (critically damped by
+    default: K_d = 2 sqrt(K_p))."""
 
     kp_position: float = param(900.0, "K_p, translation, 1/s^2", 0.0, 1e6)
     kd_position: float = param(60.0, "K_d, translation, 1/s", 0.0, 1e4)
     kp_orientation: float = param(400.0, "K_p, rotation, 1/s^2", 0.0, 1e6)
     kd_orientation: float = param(40.0, "K_d, rotation, 1/s", 0.0, 1e4)
+
+    @property
+    def kp(self) -> np.ndarray:
+        """Diagonal K_p of eq. (15), [translation x3, rotation x3], 1/s^2."""
+        return np.repeat([self.kp_position, self.kp_orientation], 3)
+
+    @property
+    def kd(self) -> np.ndarray:
+        """Diagonal K_d of eq. (15), 1/s."""
+        return np.repeat([self.kd_position, self.kd_orientation], 3)
+
+
+@dataclass(frozen=True)
+class CuttingControllerParams(PoseTaskParams):
+    """Cartesian computed torque (15)-(17) and the online visual correction (18)-(19)."""
+
     online_correction: bool = param(True, "eqs. (18)-(19) on (experiment 2) or off (experiment 1)")
     correction_window: float = param(0.2, "Delta y is predicted from the camera lines of this last time window "
                                      "(least-squares quadratic in time), s", 0.0, 10.0)
@@ -39,15 +56,30 @@ class CuttingControllerParams(RedundancyParams):
     correction_level_band: float = param(0.005, "Delta y uses only guide-line points within this height of the "
                                          "knife's set point, m", 0.0, 0.1)
 
-    @property
-    def kp(self) -> np.ndarray:
-        """Diagonal K_p of eq. (15), [translation x3, rotation x3], 1/s^2."""
-        return np.repeat([self.kp_position, self.kp_orientation], 3)
 
-    @property
-    def kd(self) -> np.ndarray:
-        """Diagonal K_d of eq. (15), 1/s."""
-        return np.repeat([self.kd_position, self.kd_orientation], 3)
+@dataclass(frozen=True)
+class CameraControllerParams(PoseTaskParams):
+    """The camera arm's pose task: the optical axis straight down (image right = world +x) over
+    an aim point ``lead`` ahead of the knife's set point in x, at the height ``camera_height``,
+    the aim's x clamped to [aim_x_min, aim_x_max] and smoothed by a critically damped filter
+    x_ddot = (a - x) / T^2 - 2 x_dot / T (T = ``smoothing_time``)."""
+
+    null_stiffness: float = param(25.0, "null-space pull toward the initial posture, 1/s^2 (critically damped "
+                                  "with null_damping 10 1/s: the posture does not drift over the passages)",
+                                  0.0, 1e4)
+    camera_height: float = param(0.70, "z of the optical centre in the world (0.35 m above the meat's top; "
+                                 "fixed: the camera does not follow the knife's descents), m", -1.0, 3.0)
+    lead: float = param(0.05, "the camera looks this far ahead of the knife along its travel in x, m", 0.0, 0.5)
+    aim_x_min: float = param(0.30, "the aim's x is clamped to [aim_x_min, aim_x_max] (at 0.35 m over the top, "
+                             "the default image spans +-0.27 m in x: the whole valley x 0.25..0.55 m stays in view), m",
+                             -3.0, 3.0)
+    aim_x_max: float = param(0.50, "upper end of the aim's x, m", -3.0, 3.0)
+    smoothing_time: float = param(0.15, "T of the aim's critically damped filter (a ramp at v lags 2 T v), s",
+                                  1e-3, 10.0)
+
+    def check(self) -> None:
+        if self.aim_x_max < self.aim_x_min:
+            raise ConfigError("aim_x_max", self.aim_x_max, f">= aim_x_min = {self.aim_x_min}")
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ point between the two).
 Each line is carried forward from its image's stamp toward the current time (at most
 ``correction_horizon``), with Delta y's rate and acceleration fed forward
 (:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start.
+The law (15)-(17) alone (:class:`CartesianComputedTorque`) is also the camera arm's pose task.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from arms_cell.config.control import CuttingControllerParams
+from arms_cell.config.control import CuttingControllerParams, PoseTaskParams
 from arms_cell.control.cartesian import CartesianTarget, TorqueOutput, joint_torque, pose_error, twist_error
 from arms_cell.model.robot import ArmModel, ArmState
 
@@ -109,16 +110,38 @@ def guide_y_at(guide_line: np.ndarray, x: float, z: float | None = None, band: f
     return x_seen, float(np.interp(x_seen, xs, guide_line[:, 1]))
 
 
-class ComputedTorqueController:
-    """Eqs. (15)-(17) for the cutting arm, with torque limits and the online correction."""
+class CartesianComputedTorque:
+    """Eqs. (15)-(17) on a tool pose target, with torque limits (the cutting and camera arms)."""
 
-    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
+    def __init__(self, model: ArmModel, params: PoseTaskParams, q_rest: np.ndarray) -> None:
         self.model = model
         self.params = params
-        self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon,
-                                               params.max_correction)
         self.q_rest = np.asarray(q_rest, dtype=float)
         self.saturation_count = 0
+
+    def torque(self, q: np.ndarray, v: np.ndarray, target: CartesianTarget, state: ArmState | None = None) -> TorqueOutput:
+        """tau tracking ``target`` from (q, q_dot)."""
+        state = state if state is not None else self.model.state(q, v)
+        w_x = (
+            np.concatenate([target.acceleration, target.alpha])
+            + self.params.kd * twist_error(target, state)
+            + self.params.kp * pose_error(target, state)
+            - state.jdot_qdot
+        )
+        out = joint_torque(state, q, v, w_x, self.params, self.q_rest, self.model.limits.effort)
+        self.saturation_count += int(out.saturated)
+        return out
+
+
+class ComputedTorqueController(CartesianComputedTorque):
+    """Eqs. (15)-(17) for the cutting arm, with torque limits and the online correction."""
+
+    params: CuttingControllerParams
+
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
+        super().__init__(model, params, q_rest)
+        self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon,
+                                               params.max_correction)
 
     def corrected(
         self,
@@ -149,16 +172,3 @@ class ComputedTorqueController:
         velocity[1] += rate
         accel[1] += acceleration
         return replace(target, position=position, velocity=velocity, acceleration=accel)
-
-    def torque(self, q: np.ndarray, v: np.ndarray, target: CartesianTarget, state: ArmState | None = None) -> TorqueOutput:
-        """tau tracking ``target`` from (q, q_dot)."""
-        state = state if state is not None else self.model.state(q, v)
-        w_x = (
-            np.concatenate([target.acceleration, target.alpha])
-            + self.params.kd * twist_error(target, state)
-            + self.params.kp * pose_error(target, state)
-            - state.jdot_qdot
-        )
-        out = joint_torque(state, q, v, w_x, self.params, self.q_rest, self.model.limits.effort)
-        self.saturation_count += int(out.saturated)
-        return out
