@@ -1,0 +1,113 @@
+"""Guide line from the eye-in-hand camera's images (§II-D): the top of the visible aponeurosis.
+
+The membrane between the two muscles is segmented by colour, its pixels are back-projected
+with the metric depth, and the line is read off them as the geometric mode reads it off the
+intact links' nodes (:meth:`arms_cell.vision.guide_line.CuttingSurface.top_line`): at each x
+sample, the top of the membrane, no higher than the passage's depth when one is given.
+
+Colour model (what the segmentation assumes): the scene is rendered by PyBullet's TinyRenderer
+under its default lighting, which scales a surface's colour by one shading factor (about 0.6
+to 1.0, no specular highlight, no tinted light, no anti-aliasing), so the ratios g/r and b/r of
+a surface's pixels are those of its rgba colour. The membrane is APONEUROSIS_RGBA, g/r = 0.97,
+b/r = 0.79; the other colours in view are far from it: the muscles (MUSCLE_RGBA, g/r = b/r =
+0.21), the table and TinyRenderer's white background (grey, g/r = b/r = 1), the arms' URDF
+material lwr_orange (1.0, 0.5, 0.0: b/r = 0). Pixels darker than MIN_RED (whose ratios
+quantisation blurs) are not membrane.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable
+from arms_cell.vision.pinhole import PinholeCamera
+
+#: The membrane's colour as the renderer draws it: a pearly, yellowish white.
+APONEUROSIS_RGBA: tuple[float, float, float, float] = (0.95, 0.92, 0.75, 1.0)
+#: The muscles' colour: beef red.
+MUSCLE_RGBA: tuple[float, float, float, float] = (0.62, 0.13, 0.13, 1.0)
+
+#: Largest difference of a pixel's g/r and b/r from the membrane's to count as membrane.
+RATIO_TOLERANCE = 0.06
+#: Darkest red channel (of 255) of a membrane pixel.
+MIN_RED = 48
+#: Points above the ceiling by more than this (m) are left out.
+CEILING_TOLERANCE = 0.003
+#: A bin's top: the MIN_BIN_PIXELS-th highest of its points; kept: those within TOP_BAND (m) below it.
+TOP_BAND = 0.004
+#: Fewest membrane pixels a bin needs to give a point (fewer: stray pixels, no point).
+MIN_BIN_PIXELS = 4
+
+
+def aponeurosis_mask(rgb: ArrayLike) -> NDArray[np.bool_]:
+    """Membrane pixels (H, W) of an (H, W, 3) uint8 image: red ≥ MIN_RED and both g/r and b/r
+    within RATIO_TOLERANCE of APONEUROSIS_RGBA's (module docstring)."""
+    image = np.asarray(rgb)
+    red = image[..., 0].astype(np.float32)
+    green = image[..., 1].astype(np.float32)
+    blue = image[..., 2].astype(np.float32)
+    r0, g0, b0 = APONEUROSIS_RGBA[:3]
+    # |g/r − g0/r0| ≤ tol  <=>  |g − (g0/r0) r| ≤ tol r (r > 0): no division.
+    tolerance = RATIO_TOLERANCE * red
+    return ((red >= MIN_RED) & (np.abs(green - (g0 / r0) * red) <= tolerance)
+            & (np.abs(blue - (b0 / r0) * red) <= tolerance))
+
+
+def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamera, rotation: ArrayLike,
+                          position: ArrayLike, sampling: GuideLineSampling,
+                          ceiling: float | None = None) -> NDArray[np.float64]:
+    """The guide line (world frame, m) seen in one image.
+
+    Args:
+        rgb: (H, W, 3) uint8 colour image.
+        depth: (H, W) metric depth along the optical axis (m), NaN where nothing was hit
+            (:meth:`PinholeCamera.metric_depth`).
+        camera, rotation, position: the camera and the pose of its optical frame in the world.
+        sampling: the x samples; a bin of x centred on each (boundaries half-way between samples).
+        ceiling: the passage's depth z (m): points higher than ceiling + CEILING_TOLERANCE are
+            left out, so the line is the top of the membrane no higher than it.
+
+    The membrane pixels with a depth are back-projected; the x samples cover their x extent. In
+    each bin the top is the MIN_BIN_PIXELS-th highest z (a few stray pixels cannot raise it),
+    the points within TOP_BAND below it are the top of the membrane, and the bin's point is
+    (x sample, median y, median z) of those. Bins of fewer than MIN_BIN_PIXELS points give none.
+
+    Returns: (M, 3) points ordered by increasing x, M ≥ sampling.min_points.
+    Raises: GuideLineUnavailable if fewer than sampling.min_points bins give a point.
+    """
+    metric = np.asarray(depth, dtype=np.float64)
+    rows, columns = np.nonzero(aponeurosis_mask(rgb) & np.isfinite(metric))
+    points = camera.back_project(columns, rows, metric[rows, columns], rotation, position)
+    where = "in the image"
+    if ceiling is not None:
+        points = points[points[:, 2] <= ceiling + CEILING_TOLERANCE]
+        where = f"no higher than z = {ceiling} m"
+    if len(points) < MIN_BIN_PIXELS:
+        raise GuideLineUnavailable(0, sampling.min_points,
+                                   f"{len(points)} aponeurosis pixels {where}: no guide-line point")
+    x_samples = sampling.x_samples(points[:, 0].min(), points[:, 0].max())
+    bins = np.searchsorted((x_samples[1:] + x_samples[:-1]) / 2.0, points[:, 0], side="right")
+    order = np.lexsort((points[:, 2], bins))  # by bin, then by increasing z
+    bins, points = bins[order], points[order]
+    starts = np.searchsorted(bins, np.arange(len(x_samples)), side="left")
+    ends = np.searchsorted(bins, np.arange(len(x_samples)), side="right")
+    full = ends - starts >= MIN_BIN_PIXELS
+    top = np.full(len(x_samples), np.inf)
+    top[full] = points[ends[full] - MIN_BIN_PIXELS, 2]
+    kept = points[:, 2] >= top[bins] - TOP_BAND
+    bins, points = bins[kept], points[kept]
+    found = np.unique(bins)
+    if len(found) < sampling.min_points:
+        raise GuideLineUnavailable(len(found), sampling.min_points,
+                                   f"too few x bins with {MIN_BIN_PIXELS} aponeurosis pixels {where}")
+    return np.column_stack([x_samples[found], _bin_medians(bins, points[:, 1]), _bin_medians(bins, points[:, 2])])
+
+
+def _bin_medians(bins: NDArray[np.intp], values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The median of ``values`` in each bin present, bins in increasing order."""
+    order = np.lexsort((values, bins))
+    bins, values = bins[order], values[order]
+    starts = np.flatnonzero(np.r_[True, bins[1:] != bins[:-1]])
+    counts = np.diff(np.r_[starts, len(bins)])
+    return (values[starts + (counts - 1) // 2] + values[starts + counts // 2]) / 2.0
