@@ -14,6 +14,7 @@ EXECUTABLES = {
     "vision": "arms_cell.nodes.vision:main",
     "cutting_controller": "arms_cell.nodes.controllers:cutting_main",
     "pulling_controller": "arms_cell.nodes.controllers:pulling_main",
+    "camera_controller": "arms_cell.nodes.controllers:camera_main",
     "supervisor": "arms_cell.nodes.supervisor:main",
     "recorder": "arms_cell.nodes.recorder:main",
     "cell": "arms_cell.launch:main",

@@ -42,6 +42,14 @@ from arms_cell.resources import PACKAGE_NAME
 
 #: Start order: the recorder first (it must hear everything), the sim last (it starts time).
 NODES = ["recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "sim"]
+#: With ``vision.source: camera`` the camera arm's controller runs too.
+CAMERA_NODES = ["camera_controller"]
+
+
+def cell_nodes(params: CellParams) -> list[str]:
+    """The nodes of a run, in start order."""
+    extra = CAMERA_NODES if params.vision.source == "camera" else []
+    return [*NODES[:-1], *extra, NODES[-1]]
 STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
 
 
@@ -108,7 +116,7 @@ def node_parameters(params: CellParams, out: Path) -> Path:
     path = out / "params.yaml"
     values = params.values()
     values["use_sim_time"] = True
-    values["lockstep.wait_for_nodes"] = [name for name in NODES if name != "sim"]  # the recorder too
+    values["lockstep.wait_for_nodes"] = [name for name in cell_nodes(params) if name != "sim"]  # the recorder too
     values["recorder.output"] = str(out / "bag")
     values["recorder.params_file"] = str(path)
     return write_parameter_file(path, values, header=f"# Parameters of the cell run in {out} (every node).\n")
@@ -185,7 +193,7 @@ class Launcher:
         monitor = Monitor(self.progress)
         start = time.monotonic()
         try:
-            for name in NODES:
+            for name in cell_nodes(params):
                 node = self.start(name, params_file)
                 if name == "recorder":
                     self.wait_ready(node, self.out / "bag" / ".ready")

@@ -31,7 +31,7 @@ def bench_scene(mesh: tuple[int, int, int], periods: int) -> tuple[int, float]:
     costs = []
     for _ in range(periods):
         start = time.perf_counter()
-        scene.step(torques["cutting_arm"], torques["pulling_arm"], passage=0)
+        scene.step(torques, passage=0)
         costs.append(time.perf_counter() - start)
     nodes = scene.tissue.n_nodes
     scene.close()

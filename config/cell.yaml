@@ -37,7 +37,7 @@
       # base roll-pitch-yaw, rad (list of number of length 3 in [-3.14159, 3.14159])
       base_rpy: [0.0, 0.0, 3.141592653589793]
       # joint positions at start, rad (list of number of length 7 in [-3.14159, 3.14159])
-      initial_posture: [0.0166, -0.553, 0.0001, 1.0059, 0.0, -1.5827, 1.5875]
+      initial_posture: [0.0211, 0.019, 0.0052, 1.742, -0.0133, -0.9824, 1.6021]
     run:
       # stop the run after this much simulated time, s (number in [0.1, 3600])
       max_sim_time: 90.0
@@ -174,12 +174,16 @@
       kd_orientation: 40.0
       # z of the optical centre in the world (0.35 m above the meat's top; fixed: the camera does not follow the knife's descents), m (number in [-1, 3])
       camera_height: 0.7
+      # z of the point the optical axis is aimed at (the meat's top), m (number in [-1, 3])
+      aim_height: 0.35
+      # the optical axis leans this far from straight down toward -x: the camera looks back at the valley from beyond the aim, under the cutting arm's wrist (which hides the valley around the knife from straight above), deg (number in [0, 60])
+      view_tilt: 25.0
       # the camera looks this far ahead of the knife along its travel in x, m (number in [0, 0.5])
       lead: 0.05
-      # the aim's x is clamped to [aim_x_min, aim_x_max] (at 0.35 m over the top, the default image spans +-0.27 m in x: the whole valley x 0.25..0.55 m stays in view), m (number in [-3, 3])
-      aim_x_min: 0.3
-      # upper end of the aim's x, m (number in [-3, 3])
-      aim_x_max: 0.5
+      # the aim's x is clamped to [aim_x_min, aim_x_max] (from 0.35 m over the top, tilted 25 deg, the default image spans x -0.17..0.57 m at the top at aim_x_min: the whole valley x 0.25..0.55 m stays in view), m (number in [-3, 3])
+      aim_x_min: 0.34
+      # upper end of the aim's x (the camera then sees the meat to its end at x 0.55 m and keeps joint 4 10 deg from its limit), m (number in [-3, 3])
+      aim_x_max: 0.42
       # T of the aim's critically damped filter (a ramp at v lags 2 T v), s (number in [0.001, 10])
       smoothing_time: 0.15
     supervisor:
@@ -205,6 +209,8 @@
       fit_level_band: 0.0
       # passage runs this far beyond the line's ends (in x), m (number in [0, 0.1])
       end_margin: 0.006
+      # after a cut the knife goes straight up (up, the paper's retreat), or up and then back above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of the valley before the next line is taken); auto: to_start with vision.source camera, else up (string one of ['auto', 'up', 'to_start'])
+      retreat: auto
       # give up when no guide line comes for this long, s (number in [0.01, 60])
       acquire_timeout: 1.0
       # time for the pull to build up before the first passage, s (number in [0, 60])
@@ -310,8 +316,8 @@
     recorder:
       # bag directory to create (required); must not hold a bag (string)
       output: ''
-      # topics to record, from the cell's topic table (list of string one of ['/clock', '/cutting_arm/joint_states', '/pulling_arm/joint_states', '/cutting_arm/tool_pose', '/pulling_arm/tool_pose', '/pulling_arm/wrench', '/sim/link_nodes', '/sim/link_markers', '/sim/meat_markers', '/tf', '/tf_static', '/cutting_arm/robot_description', '/pulling_arm/robot_description', '/sim/ground_truth', '/sim/events', '/sim/status', '/vision/guide_line', '/vision/guide_line_marker', '/cutting_arm/effort_command', '/pulling_arm/effort_command', '/cutting_arm/desired_path', '/cutting_arm/desired_path_marker', '/cutting_arm/tracking_error', '/supervisor/segment', '/supervisor/state'])
-      topics: [/clock, /cutting_arm/joint_states, /pulling_arm/joint_states, /cutting_arm/tool_pose, /pulling_arm/tool_pose, /pulling_arm/wrench, /sim/link_nodes, /sim/link_markers, /sim/meat_markers, /tf, /tf_static, /cutting_arm/robot_description, /pulling_arm/robot_description, /sim/ground_truth, /sim/events, /sim/status, /vision/guide_line, /vision/guide_line_marker, /cutting_arm/effort_command, /pulling_arm/effort_command, /cutting_arm/desired_path, /cutting_arm/desired_path_marker, /cutting_arm/tracking_error, /supervisor/segment, /supervisor/state]
+      # topics to record, from the cell's topic table (list of string one of ['/clock', '/cutting_arm/joint_states', '/pulling_arm/joint_states', '/camera_arm/joint_states', '/cutting_arm/tool_pose', '/pulling_arm/tool_pose', '/camera_arm/tool_pose', '/pulling_arm/wrench', '/sim/link_nodes', '/camera/color/image_raw', '/camera/depth/image_raw', '/camera/color/camera_info', '/sim/link_markers', '/sim/meat_markers', '/tf', '/tf_static', '/cutting_arm/robot_description', '/pulling_arm/robot_description', '/camera_arm/robot_description', '/sim/ground_truth', '/sim/events', '/sim/status', '/vision/guide_line', '/vision/guide_line_marker', '/cutting_arm/effort_command', '/pulling_arm/effort_command', '/camera_arm/effort_command', '/cutting_arm/desired_path', '/cutting_arm/desired_path_marker', '/cutting_arm/tracking_error', '/supervisor/segment', '/supervisor/state'])
+      topics: [/clock, /cutting_arm/joint_states, /pulling_arm/joint_states, /camera_arm/joint_states, /cutting_arm/tool_pose, /pulling_arm/tool_pose, /camera_arm/tool_pose, /pulling_arm/wrench, /sim/link_nodes, /camera/color/image_raw, /camera/depth/image_raw, /camera/color/camera_info, /sim/link_markers, /sim/meat_markers, /tf, /tf_static, /cutting_arm/robot_description, /pulling_arm/robot_description, /camera_arm/robot_description, /sim/ground_truth, /sim/events, /sim/status, /vision/guide_line, /vision/guide_line_marker, /cutting_arm/effort_command, /pulling_arm/effort_command, /camera_arm/effort_command, /cutting_arm/desired_path, /cutting_arm/desired_path_marker, /cutting_arm/tracking_error, /supervisor/segment, /supervisor/state]
       # chunk compression (string one of ['zstd', 'lz4', 'none'])
       compression: zstd
       # keep-last depth of each subscription (integer in [1, inf])

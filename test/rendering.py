@@ -6,7 +6,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from arms_cell.vision.pinhole import PinholeCamera
+from arms_cell.model.camera import PinholeCamera
 
 
 def render(client: BulletClient, camera: PinholeCamera, rotation: np.ndarray,

@@ -11,7 +11,7 @@ import pytest
 from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.cell.preflight import check_cell
-from arms_cell.cell.tasks import CAMERA_LOOKING_DOWN, CameraArmTask
+from arms_cell.cell.tasks import CameraArmTask, camera_view
 from arms_cell.config import CellParams, load_cell_params
 from arms_cell.control.reference_filter import CriticallyDampedFilter
 from arms_cell.control.trajectory import PassageTrajectory
@@ -32,7 +32,7 @@ def test_the_camera_arm_is_in_the_cell_only_when_it_carries_the_camera() -> None
     assert PARAMS.arm("camera_arm").tool_frame == "camera_color_optical_frame"
 
 
-def test_the_optical_frame_follows_rep_103_and_looks_down_over_the_meat_at_the_start() -> None:
+def test_the_optical_frame_follows_rep_103_and_is_aimed_at_the_meat_at_the_start() -> None:
     model = load_arm(PARAMS.camera_arm)
     q = np.asarray(PARAMS.camera_arm.initial_posture)
     pin.framesForwardKinematics(model.model, model.data, q)
@@ -43,15 +43,17 @@ def test_the_optical_frame_follows_rep_103_and_looks_down_over_the_meat_at_the_s
     np.testing.assert_allclose(optical[:, 2], body[:, 0], atol=1e-9)  # optical z = body x
     np.testing.assert_allclose(optical[:, 0], -body[:, 1], atol=1e-9)  # optical x = -body y
     np.testing.assert_allclose(optical[:, 1], -body[:, 2], atol=1e-9)  # optical y = -body z
-    assert optical[:, 2] @ [0.0, 0.0, 1.0] < -0.999
+    view = camera_view(PARAMS.camera_controller, 0.0, 0.0)[0]
+    assert optical[:, 2] @ view[:, 2] > 0.999 and optical[2, 2] < -0.9  # down, leaning view_tilt toward -x
+    seen = position + optical[:, 2] * (PARAMS.camera_controller.aim_height - position[2]) / optical[2, 2]
     geometry = PARAMS.tissue.geometry
-    assert geometry.x_min < position[0] < geometry.x_max and geometry.outer_y_a < position[1] < geometry.outer_y_b
+    assert geometry.x_min < seen[0] < geometry.x_max and geometry.outer_y_a < seen[1] < geometry.outer_y_b
     # at the start the task asks for the pose of the initial posture (the knife held at its start)
     task = CameraArmTask(model, PARAMS.camera_controller, q)
     knife = load_arm(PARAMS.cutting_arm).tool_pose(np.asarray(PARAMS.cutting_arm.initial_posture))
     tick = SupervisorTick(0, Phase.WAIT, 0, 0.0, hold_segment(knife[1], knife[0]))
     np.testing.assert_allclose(task.aim(0.0, tick), position, atol=5e-5)
-    np.testing.assert_allclose(optical, CAMERA_LOOKING_DOWN, atol=1e-4)
+    np.testing.assert_allclose(optical, view, atol=1e-4)
 
 
 def test_the_reference_filter_is_exact_and_does_not_overshoot_a_step() -> None:
@@ -94,13 +96,13 @@ class CameraArmInBullet:
             rotation, p = self.model.tool_pose(q)
             position.append(p)
             reference.append(self.task.reference.position.copy())
-            tilt.append(np.arccos(np.clip(-rotation[2, 2], -1.0, 1.0)))
-            rotation_error.append(np.linalg.norm(pin.log3(CAMERA_LOOKING_DOWN @ rotation.T)))
+            tilt.append(np.arccos(np.clip(rotation[:, 2] @ self.task.rotation[:, 2], -1.0, 1.0)))
+            rotation_error.append(np.linalg.norm(pin.log3(self.task.rotation @ rotation.T)))
         return {"reference": np.array(reference), "position": np.array(position), "tilt": np.array(tilt),
                 "rotation_error": np.array(rotation_error)}
 
 
-def test_the_camera_follows_a_passage_looking_down() -> None:
+def test_the_camera_follows_a_passage_aimed_ahead_of_the_knife() -> None:
     geometry = PARAMS.tissue.geometry
     coeffs = np.array([geometry.surface_y + geometry.surface_x**2, -2 * geometry.surface_x, 1.0])
     passage = PassageTrajectory.with_mean_speed(coeffs, geometry.x_min - 0.006, geometry.x_max + 0.006,
@@ -115,20 +117,21 @@ def test_the_camera_follows_a_passage_looking_down() -> None:
     assert cell.task.controller.saturation_count == 0
     # the camera went over the whole aim range, ahead of the knife (knife x + lead, clamped)
     control = PARAMS.camera_controller
-    assert out["position"][:, 0].min() == pytest.approx(control.aim_x_min, abs=1e-4)
-    assert out["position"][-1, 0] == pytest.approx(control.aim_x_max, abs=1e-4)
+    assert out["position"][:, 0].min() == pytest.approx(camera_view(control, control.aim_x_min, 0.0)[1][0], abs=1e-4)
+    assert out["position"][-1, 0] == pytest.approx(camera_view(control, control.aim_x_max, 0.0)[1][0], abs=1e-4)
 
 
 def test_the_camera_settles_after_a_step_of_its_aim_without_overshoot() -> None:
     cell = CameraArmInBullet()
     rotation = np.diag([-1.0, 1.0, -1.0])
     before = SupervisorTick(0, Phase.WAIT, 0, 0.0, hold_segment(np.array([0.30, 0.19, 0.38]), rotation))
-    after = SupervisorTick(0, Phase.WAIT, 0, 0.0, hold_segment(np.array([0.40, 0.21, 0.38]), rotation))
+    after = SupervisorTick(0, Phase.WAIT, 0, 0.0, hold_segment(np.array([0.36, 0.21, 0.38]), rotation))
     cell.run(lambda k: before, 300)
     out = cell.run(lambda k: after, 2000, start=300)
-    final = np.array([0.45, 0.21, PARAMS.camera_controller.camera_height])
+    final = camera_view(PARAMS.camera_controller, 0.36 + PARAMS.camera_controller.lead, 0.21)[1]
     # measured: no overshoot (2.6 um short after 2 s), tracking 7e-5 m at the step's fastest
-    # (0.25 m/s, 4.4 m/s^2 for a 0.1 m step with T = 0.15 s), tilt 1.4e-6 rad
+    # (0.25 m/s, 4.4 m/s^2 for a 0.1 m step with T = 0.15 s), tilt 1.4e-6 rad (measured before the view
+    # tilt and with a 0.1 m step; this step is 0.06 m)
     assert out["position"][:, 0].max() - final[0] < 1e-5
     assert np.linalg.norm(out["position"][-1] - final) < 1e-5
     assert np.linalg.norm(out["position"] - out["reference"], axis=1).max() < 2e-4
@@ -140,13 +143,13 @@ def test_the_default_camera_arm_passes_the_preflight_with_its_clearance() -> Non
     model, cutting = load_arm(PARAMS.camera_arm), load_arm(PARAMS.cutting_arm)
     clearance = link_clearance(model.link_points(np.asarray(PARAMS.camera_arm.initial_posture)),
                                cutting.link_points(np.asarray(PARAMS.cutting_arm.initial_posture)), 0.06)
-    assert clearance == pytest.approx(0.095, abs=1e-3)
+    assert clearance == pytest.approx(0.227, abs=1e-3)
 
 
 @pytest.mark.parametrize("base", [[0.0, 0.0, 0.0], [0.9, 0.2, 0.0]], ids=["at_the_cutting_arm", "on_the_floor"])
-def test_a_camera_base_into_the_cutting_arm_is_refused(base) -> None:
+def test_a_camera_base_into_another_arm_is_refused(base) -> None:
     params = dataclasses.replace(PARAMS, camera_arm=dataclasses.replace(PARAMS.camera_arm, base_position=tuple(base)))
-    with pytest.raises(ConfigError, match=r"camera_arm\.base_position.*clearance -0\.\d+ m to the cutting_arm"):
+    with pytest.raises(ConfigError, match=r"camera_arm\.base_position.*clearance -?0\.\d+ m to the (cutting|pulling)_arm"):
         check_cell(params)
 
 

@@ -10,8 +10,9 @@ import pytest
 from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable
-from arms_cell.vision.image_line import APONEUROSIS_RGBA, MUSCLE_RGBA, aponeurosis_mask, guide_line_from_image
-from arms_cell.vision.pinhole import PinholeCamera
+from arms_cell.interfaces.appearance import APONEUROSIS_RGBA, MUSCLE_RGBA
+from arms_cell.vision.image_line import aponeurosis_mask, guide_line_from_image
+from arms_cell.model.camera import PinholeCamera
 from rendering import render
 
 CAMERA = PinholeCamera(width=320, height=240, fov_y=60.0, near=0.05, far=2.0)

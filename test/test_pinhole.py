@@ -10,7 +10,7 @@ import pytest
 from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.config.camera import CameraParams
-from arms_cell.vision.pinhole import PinholeCamera
+from arms_cell.model.camera import PinholeCamera
 from rendering import render
 
 CAMERA = PinholeCamera(width=160, height=120, fov_y=60.0, near=0.05, far=2.0)

@@ -38,7 +38,7 @@ def test_gravity_compensation_holds_the_arms_at_rest(scene: Scene) -> None:
     q0 = {arm: scene.reading(arm).q.copy() for arm in scene.arms}
     for _ in range(500):
         torques = hold(scene)
-        scene.step(torques["cutting_arm"], torques["pulling_arm"], passage=0)
+        scene.step(torques, passage=0)
     drift = np.abs(scene.reading("cutting_arm").q - q0["cutting_arm"]).max()
     assert drift < 1e-3, drift  # the model in the controller is the plant
 
@@ -50,21 +50,21 @@ def test_non_finite_torque_is_rejected_before_the_engine(scene: Scene, bad: floa
     tau[3] = bad
     q_before = scene.reading("cutting_arm").q.copy()
     with pytest.raises(CommandError, match=r"cutting_arm: non-finite torque at joint index \[3\]"):
-        scene.step(tau, torques["pulling_arm"], passage=0)
+        scene.step({**torques, "cutting_arm": tau}, passage=0)
     assert scene.step_index == 0
     np.testing.assert_array_equal(scene.arms["cutting_arm"].joint_state()[0], q_before)
 
 
 def test_wrong_length_torque_is_rejected(scene: Scene) -> None:
     with pytest.raises(CommandError, match="pulling_arm: torque command has 6 values, expected 7"):
-        scene.step(hold(scene)["cutting_arm"], np.zeros(6), passage=0)
+        scene.step({**hold(scene), "pulling_arm": np.zeros(6)}, passage=0)
 
 
 def test_torque_above_the_limit_is_clamped_and_counted(scene: Scene) -> None:
     torques = hold(scene)
     tau = torques["cutting_arm"].copy()
     tau[0] = 1e4
-    scene.step(tau, torques["pulling_arm"], passage=0)
+    scene.step({**torques, "cutting_arm": tau}, passage=0)
     assert scene.applied_torque["cutting_arm"][0] == 176.0
     assert scene.arms["cutting_arm"].guard.clamp_count == 1
     assert scene.arms["pulling_arm"].guard.clamp_count == 0

@@ -15,13 +15,15 @@ from typing import Any
 import numpy as np
 
 from arms_cell.bag import BagError, read_bag
-from arms_cell.cell.metrics import RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.cell.timing import SUPERVISOR_DELAY
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
-from arms_cell.supervisor.segment_codec import TickDecoder
+from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, initial_tick
+from arms_cell.vision.camera import Camera
 
 NEEDED = [topics.SEGMENT.name, topics.GROUND_TRUTH.name, topics.WRENCH.name]
 
@@ -67,6 +69,35 @@ def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTrut
     return out, GroundTruth.decode(truths[max(truths)]) if truths else None, last_state
 
 
+def camera_line_figures(bag: Path, params: CellParams) -> CameraLineFigures:
+    """The image lines (/vision/guide_line) against the true top lines of the intact links at
+    the same steps (/sim/link_nodes), at the ceiling of the decision used at each step (the
+    supervisor's of SUPERVISOR_DELAY periods before), as the in-process runner measures them."""
+    dt, decode = params.dt, TickDecoder()
+    rotation, position = load_arm(params.cutting_arm).tool_pose(np.asarray(params.cutting_arm.initial_posture))
+    initial = initial_tick(position, rotation)
+    ticks: dict[int, SupervisorTick] = {}
+    streams: dict[str, dict[int, Any]] = {topics.LINK_NODES.name: {}, topics.GUIDE_LINE.name: {}}
+    for message in read_bag(bag, [topics.SEGMENT.name, *streams], allow_truncated=True):
+        msg = message.message
+        if message.topic == topics.SEGMENT.name:
+            tick = decode(list(msg.data))
+            ticks[tick.step] = tick
+        else:
+            streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg
+    camera, figures = Camera(params.camera), CameraLineFigures()
+    nodes, lines = streams.values()
+    for step in sorted(set(nodes) & set(lines)):
+        source = step - SUPERVISOR_DELAY
+        decision = initial if source < 0 else ticks.get(source)
+        if decision is None:
+            continue
+        seen = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in lines[step].poses])
+        truth_nodes = np.frombuffer(bytes(nodes[step].data), dtype="<f8").reshape(-1, 3)
+        figures.add(decision.passage, seen if len(seen) else None, camera.true_line(truth_nodes, decision.viewing_depth))
+    return figures
+
+
 def summary_from_bag(bag: str | Path, params: CellParams, wall_time: float = math.nan) -> dict[str, Any]:
     """summary.json of a recorded run (``params``: the cell's resolved parameters)."""
     bag = Path(bag)
@@ -90,4 +121,5 @@ def summary_from_bag(bag: str | Path, params: CellParams, wall_time: float = mat
     outcome = values.get("phase", "unknown")
     if outcome not in ("done", "failed"):
         outcome = "timeout" if outcome != "unknown" else outcome
-    return make_summary(params, figures, totals, outcome, values.get("failure", ""), truth.step, wall_time)
+    lines = camera_line_figures(bag, params) if params.vision.source == "camera" else None
+    return make_summary(params, figures, totals, outcome, values.get("failure", ""), truth.step, wall_time, lines)

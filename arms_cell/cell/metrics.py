@@ -19,9 +19,12 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+
 from arms_cell.config.cell import CellParams
 from arms_cell.supervisor.passages import Phase
 from arms_cell.supervisor.segment_codec import SupervisorTick
+from arms_cell.vision.guide_line import lateral_errors
 
 
 @dataclass(frozen=True)
@@ -160,6 +163,40 @@ class RunFigures:
 
 
 
+@dataclass
+class CameraLineFigures:
+    """How far the guide line extracted from the camera's images is from the true top line (the
+    noise-free visual primitive of the intact links, at the same ceiling), frame by frame:
+    per frame the RMS and the max of :func:`arms_cell.vision.guide_line.lateral_errors` (m),
+    summarised over the run and per passage (0: before the first)."""
+
+    frames: dict[int, list[tuple[float, float]]] = field(default_factory=dict)  # passage -> (rms, max) per frame
+    missed: dict[int, int] = field(default_factory=dict)  # passage -> frames with a true line and none seen
+
+    def add(self, passage: int, seen: np.ndarray | None, truth: np.ndarray | None) -> None:
+        """One frame: the line seen (None: none) and the true one (None: none to see)."""
+        if truth is None:
+            return
+        errors = lateral_errors(seen, truth) if seen is not None else np.empty(0)
+        if errors.size == 0:
+            self.missed[passage] = self.missed.get(passage, 0) + 1
+            return
+        self.frames.setdefault(passage, []).append((float(np.sqrt(np.mean(errors**2))), float(errors.max())))
+
+    @staticmethod
+    def _figures(frames: list[tuple[float, float]], missed: int) -> dict[str, Any]:
+        rms = [f[0] for f in frames]
+        return {"frames": len(frames), "frames_missed": missed,
+                "rms_mean_m": float(np.mean(rms)) if rms else None, "rms_max_m": max(rms, default=None),
+                "max_m": max((f[1] for f in frames), default=None)}
+
+    def summary(self) -> dict[str, Any]:
+        passages = sorted(set(self.frames) | set(self.missed))
+        return {**self._figures([f for p in passages for f in self.frames.get(p, [])], sum(self.missed.values())),
+                "passages": [{"passage": p, **self._figures(self.frames.get(p, []), self.missed.get(p, 0))}
+                             for p in passages]}
+
+
 @dataclass(frozen=True)
 class RunTotals:
     """Counts at the end of a run (from the tissue, or from the last ground-truth message)."""
@@ -176,9 +213,10 @@ class RunTotals:
 
 def make_summary(
     params: CellParams, figures: RunFigures, totals: RunTotals, outcome: str, failure: str,
-    steps: int, wall_time: float,
+    steps: int, wall_time: float, camera_line: CameraLineFigures | None = None,
 ) -> dict[str, Any]:
-    """The summary.json of a run (the same keys for the in-process runner and the graph)."""
+    """The summary.json of a run (the same keys for the in-process runner and the graph), with
+    ``camera_line_error`` when the line came from the camera's images."""
     online = params.cutting_controller.online_correction
     sim_time = steps * params.dt
     return {
@@ -196,4 +234,5 @@ def make_summary(
         "wall_time_s": wall_time,
         "real_time_factor": sim_time / wall_time if wall_time > 0 else float("inf"),
         "steps": steps,
+        **({} if camera_line is None else {"camera_line_error": camera_line.summary()}),
     }

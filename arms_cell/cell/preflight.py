@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from arms_cell.cell.tasks import CAMERA_LOOKING_DOWN
+from arms_cell.cell.tasks import camera_view
 from arms_cell.config.cell import CAMERA_ARM, CellParams
 from arms_cell.control.trajectory import R_INIT
 from arms_cell.errors import ConfigError
@@ -15,8 +15,8 @@ from arms_cell.model.urdf_gen import HOUSING_RADIUS
 
 #: The gripper must start this close to the attachment point, m.
 ATTACHMENT_TOLERANCE = 0.01
-#: The camera's optical axis must be this close to straight down at the start: cos(2.6 deg).
-LOOKING_DOWN = 0.999
+#: The camera's optical axis must be this close to the pose task's at the start: cos(2.6 deg).
+LOOKING_AT_THE_MEAT = 0.999
 #: The camera arm's links stay this far from the other arms' links (capsules of the housing radius), m.
 MIN_CLEARANCE = 0.05
 #: Points along x of the aims and of the knife's passages at which the clearances are checked.
@@ -99,20 +99,22 @@ def _check_camera_arm(params: CellParams, models: dict[str, ArmModel], source: s
     others = [("pulling_arm", models["pulling_arm"].tool_pose(q_pull)[1], models["pulling_arm"].link_points(q_pull))]
     others.append(("cutting_arm", *knives[0]))
     _check_clearance(params, [(position, camera.link_points(q_rest))], others, source)
-    over_meat = (geometry.x_min <= position[0] <= geometry.x_max
-                 and geometry.outer_y_a <= position[1] <= geometry.outer_y_b and position[2] > geometry.top)
-    if -rotation[2, 2] < LOOKING_DOWN or not over_meat:
+    axis = rotation[:, 2]
+    seen = position + axis * (control.aim_height - position[2]) / axis[2] if axis[2] < 0.0 else np.full(3, np.inf)
+    over_meat = (geometry.x_min <= seen[0] <= geometry.x_max and geometry.outer_y_a <= seen[1] <= geometry.outer_y_b
+                 and position[2] > geometry.top)
+    if axis @ camera_view(control, 0.0, 0.0)[0][:, 2] < LOOKING_AT_THE_MEAT or not over_meat:
         raise ConfigError("camera_arm.initial_posture", list(params.camera_arm.initial_posture),
-                          f"a posture that puts the camera over the meat looking down (its optical axis is "
-                          f"{np.round(rotation[:, 2], 3).tolist()} at {np.round(position, 3).tolist()} m)", source)
+                          f"a posture that aims the camera at the meat as camera_controller says (its optical axis "
+                          f"is {np.round(axis, 3).tolist()} at {np.round(position, 3).tolist()} m)", source)
     camera_chains = []
     for x in np.linspace(control.aim_x_min, control.aim_x_max, CLEARANCE_SAMPLES):
-        aim = np.array([x, float(geometry.surface_y_at(x, geometry.top)), control.camera_height])
-        q = camera.inverse_kinematics(CAMERA_LOOKING_DOWN, aim, q_rest, q_rest)
+        view, aim = camera_view(control, x, float(geometry.surface_y_at(x, geometry.top)))
+        q = camera.inverse_kinematics(view, aim, q_rest, q_rest)
         miss = float(np.linalg.norm(camera.tool_pose(q)[1] - aim))
         if miss > IK_TOLERANCE:
             raise ConfigError("camera_arm.base_position", list(params.camera_arm.base_position),
                               f"a base from which the camera reaches its aim {np.round(aim, 3).tolist()} m "
-                              f"looking down (it stays {miss:.3f} m away)", source)
+                              f"as camera_controller says (it stays {miss:.3f} m away)", source)
         camera_chains.append((aim, camera.link_points(q)))
     _check_clearance(params, camera_chains, others + [("cutting_arm", *knife) for knife in knives[1:]], source)

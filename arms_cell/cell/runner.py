@@ -7,7 +7,10 @@ node graph realises with messages:
    k - SUPERVISOR_DELAY and the last guide line usable at k (camera latency);
 2. the supervisor answers the state at t_k (knife position, intact links, that guide line);
 3. the camera takes an image from the intact links at t_k when one is due, at the depth of
-   the passage of the decision used in step 1 (the top of the surface before the first);
+   the passage of the decision used in step 1 (the top of the surface before the first); with
+   ``vision.source: camera`` the scene renders the eye-in-hand camera's colour and depth
+   images at t_k instead, and the line is extracted from them with the camera's pose from the
+   camera arm's kinematics (whose controller also answers the state at t_k in step 1);
 4. the figures of the run take their sample at t_k;
 5. the scene advances to t_{k+1} under the torques of step 1; its cut and damage events carry
    the passage of the decision used in step 1 (the one the knife executes).
@@ -23,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from arms_cell.cell.metrics import RunFigures, RunTotals, StepSample, make_summary
-from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
+from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask
 from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule, end_of_run
-from arms_cell.config.cell import CellParams
+from arms_cell.config.cell import ARM_NAMES, CAMERA_ARM, CellParams
 from arms_cell.sim.scene import Scene
 from arms_cell.supervisor.passages import Supervisor, knife_reach
 from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, encode_decision
@@ -55,15 +58,20 @@ class InProcessCell:
         q_pull = np.asarray(params.pulling_arm.initial_posture)
         self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut)
         self.pulling = PullingArmTask(self.scene.models["pulling_arm"], params.pulling_controller, q_pull)
+        self.camera_arm = (CameraArmTask(self.scene.models["camera_arm"], params.camera_controller,
+                                         np.asarray(params.camera_arm.initial_posture))
+                           if CAMERA_ARM in self.scene.arm_names else None)
         knife = self.scene.reading("cutting_arm")
         self.supervisor = Supervisor(params.supervisor, knife.tool_position, knife.tool_rotation,
-                                     reach_check=knife_reach(self.scene.models["cutting_arm"]))
+                                     reach_check=knife_reach(self.scene.models["cutting_arm"]),
+                                     retreat_to_start=params.retreat_to_start)
         self.ticks = TickChannel()
         self.decisions = Decisions(self.ticks.send(-1, self.supervisor))
         self.schedule = camera_schedule(params)
         self.lines = GuideLineInbox(self.schedule)
         self.figures = RunFigures(self.scene.tissue.n_links, steady_speed=params.run.steady_speed,
                                   max_travel=params.pulling_controller.max_travel)
+        self.line_figures = CameraLineFigures() if self.camera_arm is not None else None
 
     def step(self) -> StepSample:
         scene, k, t = self.scene, self.scene.step_index, self.scene.time
@@ -72,11 +80,15 @@ class InProcessCell:
         line, line_stamp = self.lines.line_for(k)
         cutting = self.cutting.command(t, cut.q, cut.v, decision, line, line_stamp)
         pulling = self.pulling.command(pull.q, pull.v, scene.wrench, decision)
+        torques = {"cutting_arm": cutting.output.torque, "pulling_arm": pulling.torque}
+        if self.camera_arm is not None:
+            eye = scene.reading("camera_arm")
+            torques["camera_arm"] = self.camera_arm.command(t, eye.q, eye.v, decision).torque
         self.supervisor.update(t, cut.tool_position, scene.tissue.n_intact, line, line_stamp)
         tick = self.ticks.send(k, self.supervisor)
         self.decisions.add(tick)
         if self.schedule.due(k):
-            self.lines.add(k, self.camera.capture_links(t, scene.tissue.intact_link_nodes(), decision.viewing_depth))
+            self.lines.add(k, self.capture(t, decision))
         valley = scene.valley_reading()
         sample = StepSample(
             t, tick, None if valley is None else valley.error, float(scene.wrench[:3] @ self.pulling.direction),
@@ -85,8 +97,23 @@ class InProcessCell:
             None if valley is None else valley.clearance,
         )
         self.figures.add(sample)
-        scene.step(cutting.output.torque, pulling.torque, decision.passage)
+        scene.step(torques, decision.passage)
         return sample
+
+    def capture(self, t: float, decision: SupervisorTick) -> np.ndarray | None:
+        """The camera's line at the current state, at the depth of ``decision``'s passage: from
+        the intact links' nodes, or from the rendered images and the camera's pose by forward
+        kinematics of the camera arm's joints (what the vision node computes from
+        /camera_arm/joint_states), measured against the true top line."""
+        scene, ceiling = self.scene, decision.viewing_depth
+        nodes = scene.tissue.intact_link_nodes()
+        if self.camera_arm is None:
+            return self.camera.capture_links(t, nodes, ceiling)
+        rgb, depth = scene.render_camera()
+        rotation, position = scene.models["camera_arm"].tool_pose(scene.reading("camera_arm").q)
+        line = self.camera.capture_image(t, rgb, depth, rotation, position, ceiling)
+        self.line_figures.add(decision.passage, line, self.camera.true_line(nodes, ceiling))
+        return line
 
     @property
     def finished(self) -> bool:
@@ -109,9 +136,9 @@ class InProcessCell:
             links_total=tissue.n_links, links_cut=len(tissue.cut_events), links_broken=len(tissue.break_events),
             links_intact=tissue.n_intact, muscle_damage=tissue.damage.count(),
             muscle_damage_max_depth_m=tissue.damage.max_depth,
-            torque_clamps={arm: a.guard.clamp_count for arm, a in self.scene.arms.items()},
-            joint_limit_crossings=dict(self.scene.limit_crossings),
+            torque_clamps={arm: self.scene.arms[arm].guard.clamp_count for arm in ARM_NAMES},
+            joint_limit_crossings={arm: self.scene.limit_crossings[arm] for arm in ARM_NAMES},
         )
         outcome = supervisor.phase.value if supervisor.finished else "timeout"
         return make_summary(self.params, self.figures, totals, outcome, supervisor.failure,
-                            self.scene.step_index, wall_time)
+                            self.scene.step_index, wall_time, self.line_figures)

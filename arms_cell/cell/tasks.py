@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from arms_cell.config.control import CameraControllerParams, CuttingControllerParams, PullingControllerParams
 from arms_cell.control.cartesian import HoldTarget, TorqueOutput
@@ -79,21 +80,32 @@ class PullingArmTask:
         return self.controller.torque(q, v, self.reference, wrench)
 
 
-#: The camera's orientation: optical z along world -z (looking down), optical x along world +x
-#: (image right = +x), so optical y = z x x = world -y (image down = -y).
+#: The camera looking straight down: optical z along world -z, optical x along world +x (image
+#: right = +x), so optical y = z x x = world -y (image down = -y).
 CAMERA_LOOKING_DOWN = np.diag([1.0, -1.0, -1.0])
 
 
+def camera_view(params: CameraControllerParams, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+    """(rotation, position) of the optical frame aimed at (x, y, aim_height) from camera_height:
+    R = R_y(view_tilt) CAMERA_LOOKING_DOWN, so the optical axis is (-sin a, 0, -cos a) (leaning
+    toward -x by a = view_tilt), and p = aim + (h_c - h_a) (tan a, 0, 1)."""
+    tilt = np.radians(params.view_tilt)
+    rise = params.camera_height - params.aim_height
+    return pin.utils.rotate("y", tilt) @ CAMERA_LOOKING_DOWN, np.array([x + rise * np.tan(tilt), y,
+                                                                          params.camera_height])
+
+
 class CameraArmTask:
-    """The camera arm (§II-D): computed torque (15)-(17) on the optical frame, looking straight
-    down from ``camera_height`` at the aim ahead of the knife.
+    """The camera arm (§II-D): computed torque (15)-(17) on the optical frame, looking down at
+    the valley ahead of the knife, from beyond it (:func:`camera_view`).
 
     The aim is the knife's set point at t moved ``lead`` along its travel in x (the sign of
     x_end - x_start of the current passage, else of the last one: +x before the first), its x
-    clamped to [aim_x_min, aim_x_max], at z = camera_height; the position reference is the aim
-    through :class:`CriticallyDampedFilter` (T = ``smoothing_time``), started at rest at the
-    camera's position at the first command, with its velocity and acceleration fed forward; the orientation is held at :data:`CAMERA_LOOKING_DOWN`. Call it once
-    per control period, in time order: the reference depends on the aims so far.
+    clamped to [aim_x_min, aim_x_max]; the position reference is the camera's position for that
+    aim through :class:`CriticallyDampedFilter` (T = ``smoothing_time``), started at rest at the
+    camera's position at the first command, with its velocity and acceleration fed forward; the
+    orientation is held. Call it once per control period, in time order: the reference depends
+    on the aims so far.
     """
 
     def __init__(self, model: ArmModel, params: CameraControllerParams, q_rest: np.ndarray) -> None:
@@ -101,16 +113,17 @@ class CameraArmTask:
         self.params = params
         self.controller = CartesianComputedTorque(model, params, q_rest)
         self.reference = CriticallyDampedFilter(params.smoothing_time)
+        self.rotation = camera_view(params, 0.0, 0.0)[0]
         self.direction = 1.0
 
     def aim(self, t: float, tick: SupervisorTick) -> np.ndarray:
-        """The point the camera is to be over at time ``t`` (s), before smoothing (m)."""
+        """Where the camera is to be at time ``t`` (s), before smoothing (m)."""
         motion = tick.segment.motion
         if isinstance(motion, PassageTrajectory):
             self.direction = float(np.sign(motion.end[0] - motion.start[0]))
         knife = tick.segment.sample(t).position
         x = np.clip(knife[0] + self.direction * self.params.lead, self.params.aim_x_min, self.params.aim_x_max)
-        return np.array([x, knife[1], self.params.camera_height])
+        return camera_view(self.params, float(x), float(knife[1]))[1]
 
     def command(self, t: float, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> TorqueOutput:
         """Torques at time ``t`` (s) for the state (q, q_dot)."""
@@ -118,5 +131,5 @@ class CameraArmTask:
         if self.reference.time is None:
             self.reference.reset(t, state.position)
         position, velocity, acceleration = self.reference.update(t, self.aim(t, tick))
-        target = HoldTarget(position, CAMERA_LOOKING_DOWN, velocity, acceleration)
+        target = HoldTarget(position, self.rotation, velocity, acceleration)
         return self.controller.torque(q, v, target, state)

@@ -51,5 +51,5 @@ CAMERA_ARM_DEFAULTS = {
     "tool_frame": "camera_color_optical_frame",
     "base_position": [0.90, 0.20, 0.40],
     "base_rpy": [0.0, 0.0, math.pi],
-    "initial_posture": [0.0166, -0.553, 0.0001, 1.0059, 0.0, -1.5827, 1.5875],
+    "initial_posture": [0.0211, 0.019, 0.0052, 1.742, -0.0133, -0.9824, 1.6021],
 }

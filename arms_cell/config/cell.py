@@ -79,6 +79,12 @@ class CellParams(ParamGroup):
         return (x, y, self.tissue.geometry.table_height - sz / 2.0), (sx / 2.0, sy / 2.0, sz / 2.0)
 
     @property
+    def retreat_to_start(self) -> bool:
+        """Whether the knife goes back above each passage's start after retreating (supervisor.retreat)."""
+        retreat = self.supervisor.retreat
+        return retreat == "to_start" or (retreat == "auto" and self.vision.source == "camera")
+
+    @property
     def experiment(self) -> int:
         """The paper's experiment these parameters run: 2 with the online correction, else 1."""
         return 2 if self.cutting_controller.online_correction else 1
@@ -91,11 +97,11 @@ SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
 #: The groups each node declares (and validates) as ROS parameters.
 NODE_GROUPS: dict[str, tuple[str, ...]] = {
     "sim": ("cutting_arm", "pulling_arm", "camera_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
-    "vision": ("cutting_arm", "sim", "camera", "vision"),
+    "vision": ("cutting_arm", "camera_arm", "sim", "camera", "vision"),
     "cutting_controller": ("cutting_arm", "sim", "camera", "cutting_controller"),
     "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "pulling_controller"),
     "camera_controller": ("cutting_arm", "camera_arm", "sim", "camera", "vision", "camera_controller"),
-    "supervisor": ("cutting_arm", "sim", "camera", "supervisor"),
+    "supervisor": ("cutting_arm", "sim", "camera", "vision", "supervisor"),
     "recorder": ("recorder",),
 }
 

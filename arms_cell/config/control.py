@@ -59,9 +59,10 @@ class CuttingControllerParams(PoseTaskParams):
 
 @dataclass(frozen=True)
 class CameraControllerParams(PoseTaskParams):
-    """The camera arm's pose task: the optical axis straight down (image right = world +x) over
-    an aim point ``lead`` ahead of the knife's set point in x, at the height ``camera_height``,
-    the aim's x clamped to [aim_x_min, aim_x_max] and smoothed by a critically damped filter
+    """The camera arm's pose task: the optical axis leaning ``view_tilt`` from straight down
+    toward -x (image right along +x), aimed at a point ``lead`` ahead of the knife's set point
+    in x at the height ``aim_height``, from the height ``camera_height``; the aim's x clamped
+    to [aim_x_min, aim_x_max] and smoothed by a critically damped filter
     x_ddot = (a - x) / T^2 - 2 x_dot / T (T = ``smoothing_time``)."""
 
     null_stiffness: float = param(25.0, "null-space pull toward the initial posture, 1/s^2 (critically damped "
@@ -69,17 +70,23 @@ class CameraControllerParams(PoseTaskParams):
                                   0.0, 1e4)
     camera_height: float = param(0.70, "z of the optical centre in the world (0.35 m above the meat's top; "
                                  "fixed: the camera does not follow the knife's descents), m", -1.0, 3.0)
+    aim_height: float = param(0.35, "z of the point the optical axis is aimed at (the meat's top), m", -1.0, 3.0)
+    view_tilt: float = param(25.0, "the optical axis leans this far from straight down toward -x: the camera "
+                             "looks back at the valley from beyond the aim, under the cutting arm's wrist (which "
+                             "hides the valley around the knife from straight above), deg", 0.0, 60.0)
     lead: float = param(0.05, "the camera looks this far ahead of the knife along its travel in x, m", 0.0, 0.5)
-    aim_x_min: float = param(0.30, "the aim's x is clamped to [aim_x_min, aim_x_max] (at 0.35 m over the top, "
-                             "the default image spans +-0.27 m in x: the whole valley x 0.25..0.55 m stays in view), m",
-                             -3.0, 3.0)
-    aim_x_max: float = param(0.50, "upper end of the aim's x, m", -3.0, 3.0)
+    aim_x_min: float = param(0.34, "the aim's x is clamped to [aim_x_min, aim_x_max] (from 0.35 m over the top, "
+                             "tilted 25 deg, the default image spans x -0.17..0.57 m at the top at aim_x_min: the "
+                             "whole valley x 0.25..0.55 m stays in view), m", -3.0, 3.0)
+    aim_x_max: float = param(0.42, "upper end of the aim's x (the camera then sees the meat to its end at x 0.55 m and keeps joint 4 10 deg from its limit), m", -3.0, 3.0)
     smoothing_time: float = param(0.15, "T of the aim's critically damped filter (a ramp at v lags 2 T v), s",
                                   1e-3, 10.0)
 
     def check(self) -> None:
         if self.aim_x_max < self.aim_x_min:
             raise ConfigError("aim_x_max", self.aim_x_max, f">= aim_x_min = {self.aim_x_min}")
+        if self.camera_height <= self.aim_height:
+            raise ConfigError("camera_height", self.camera_height, f"> aim_height = {self.aim_height} m")
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,10 @@ class SupervisorParams(ParamGroup):
                                   "the passage's depth (to all of them when fewer than 3 are); 0: to every point, m",
                                   0.0, 1.0)
     end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
+    retreat: str = param("auto", "after a cut the knife goes straight up (up, the paper's retreat), or up and then back "
+                         "above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of "
+                         "the valley before the next line is taken); auto: to_start with vision.source camera, else up",
+                         choices=("auto", "up", "to_start"))
     acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
     start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)
 

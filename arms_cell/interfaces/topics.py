@@ -25,7 +25,8 @@ GRIPPER_POSE = Topic("/pulling_arm/tool_pose", "geometry_msgs/msg/PoseStamped", 
 WRENCH = Topic("/pulling_arm/wrench", "geometry_msgs/msg/WrenchStamped", "1 kHz",
                "force the pulling tool exerts on the meat (the cell's force sensor), N")
 LINK_NODES = Topic("/sim/link_nodes", "sensor_msgs/msg/PointCloud2", "camera rate",
-                   "nodes of the intact links, in pairs (the camera's raw input), float64 x y z")
+                   "nodes of the intact links, in pairs, float64 x y z: the geometric camera's input, and with "
+                   "vision.source camera the truth its image line is measured against")
 LINK_MARKERS = Topic("/sim/link_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",
                      "links (green intact, red cut) and the knife, for RViz/Foxglove")
 MEAT_MARKERS = Topic("/sim/meat_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",
@@ -39,6 +40,19 @@ CUTTING_DESCRIPTION = Topic("/cutting_arm/robot_description", "std_msgs/msg/Stri
                             "the cutting arm's URDF, links prefixed 'cutting_arm/' (for RViz's RobotModel, Foxglove)")
 PULLING_DESCRIPTION = Topic("/pulling_arm/robot_description", "std_msgs/msg/String", "latched",
                             "the pulling arm's URDF, links prefixed 'pulling_arm/'")
+CAMERA_JOINTS = Topic("/camera_arm/joint_states", "sensor_msgs/msg/JointState", "1 kHz",
+                      "the same for the camera arm (vision.source camera)")
+CAMERA_POSE = Topic("/camera_arm/tool_pose", "geometry_msgs/msg/PoseStamped", "100 Hz",
+                    "the camera's optical frame (z forward, x right, y down) in the world frame (vision.source camera)")
+CAMERA_DESCRIPTION = Topic("/camera_arm/robot_description", "std_msgs/msg/String", "latched",
+                           "the camera arm's URDF, links prefixed 'camera_arm/' (vision.source camera)")
+COLOR_IMAGE = Topic("/camera/color/image_raw", "sensor_msgs/msg/Image", "camera rate",
+                    "the eye-in-hand camera's colour image, rgb8, frame camera_arm/camera_color_optical_frame "
+                    "(vision.source camera)")
+DEPTH_IMAGE = Topic("/camera/depth/image_raw", "sensor_msgs/msg/Image", "camera rate",
+                    "its depth image, 32FC1, m along the optical axis (NaN: nothing seen), same frame and stamp")
+CAMERA_INFO = Topic("/camera/color/camera_info", "sensor_msgs/msg/CameraInfo", "camera rate",
+                    "the camera's intrinsics (pinhole, no distortion), one per image")
 GROUND_TRUTH = Topic("/sim/ground_truth", "std_msgs/msg/Float64MultiArray", "1 kHz",
                      "per period: step, knife-to-true-valley error (m, NaN off the object), links intact, "
                      "pulling speed (m/s), damage events, links cut, links broken, torque clamps (cut, pull), "
@@ -60,6 +74,8 @@ CUTTING_COMMAND = Topic("/cutting_arm/effort_command", "sensor_msgs/msg/JointSta
                         "they answer")
 PULLING_COMMAND = Topic("/pulling_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
                         "joint torques of the pulling arm, stamped likewise")
+CAMERA_COMMAND = Topic("/camera_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
+                       "joint torques of the camera arm, stamped likewise (vision.source camera)")
 GUIDE_LINE_MARKER = Topic("/vision/guide_line_marker", "visualization_msgs/msg/Marker", "camera rate",
                           "the guide line seen, as a line strip (deleted while none is seen)")
 DESIRED_PATH = Topic("/cutting_arm/desired_path", "nav_msgs/msg/Path", "per segment",
@@ -73,10 +89,18 @@ SEGMENT = Topic("/supervisor/segment", "std_msgs/msg/Float64MultiArray", "1 kHz"
 SUPERVISOR_STATE = Topic("/supervisor/state", "diagnostic_msgs/msg/DiagnosticArray", "on change + 2 Hz",
                          "phase, passage, depth, links intact, failure reason")
 
-ALL_TOPICS = [CLOCK, CUTTING_JOINTS, PULLING_JOINTS, KNIFE_POSE, GRIPPER_POSE, WRENCH, LINK_NODES,
-              LINK_MARKERS, MEAT_MARKERS, TF, TF_STATIC, CUTTING_DESCRIPTION, PULLING_DESCRIPTION, GROUND_TRUTH,
-              SIM_EVENTS, SIM_STATUS, GUIDE_LINE, GUIDE_LINE_MARKER, CUTTING_COMMAND, PULLING_COMMAND, DESIRED_PATH,
+ALL_TOPICS = [CLOCK, CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, KNIFE_POSE, GRIPPER_POSE, CAMERA_POSE, WRENCH,
+              LINK_NODES, COLOR_IMAGE, DEPTH_IMAGE, CAMERA_INFO, LINK_MARKERS, MEAT_MARKERS, TF, TF_STATIC,
+              CUTTING_DESCRIPTION, PULLING_DESCRIPTION, CAMERA_DESCRIPTION, GROUND_TRUTH, SIM_EVENTS, SIM_STATUS,
+              GUIDE_LINE, GUIDE_LINE_MARKER, CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, DESIRED_PATH,
               DESIRED_PATH_MARKER, TRACKING_ERROR, SEGMENT, SUPERVISOR_STATE]
+
+#: Each arm's topics: its joint states, its tool pose, its effort commands, its description.
+ARM_JOINTS = {"cutting_arm": CUTTING_JOINTS, "pulling_arm": PULLING_JOINTS, "camera_arm": CAMERA_JOINTS}
+ARM_TOOL_POSES = {"cutting_arm": KNIFE_POSE, "pulling_arm": GRIPPER_POSE, "camera_arm": CAMERA_POSE}
+ARM_COMMANDS = {"cutting_arm": CUTTING_COMMAND, "pulling_arm": PULLING_COMMAND, "camera_arm": CAMERA_COMMAND}
+ARM_DESCRIPTIONS = {"cutting_arm": CUTTING_DESCRIPTION, "pulling_arm": PULLING_DESCRIPTION,
+                    "camera_arm": CAMERA_DESCRIPTION}
 
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state

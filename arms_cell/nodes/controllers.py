@@ -1,4 +1,5 @@
-"""``cutting_controller`` and ``pulling_controller``: the two arms' control laws as nodes.
+"""``cutting_controller``, ``pulling_controller`` and ``camera_controller``: the arms' control
+laws as nodes (the camera arm's only with ``vision.source: camera``).
 
 Each answers every state of its arm with an effort command stamped like that state, using
 the supervisor's decision of the previous period (and, for the knife, the latest guide line
@@ -13,7 +14,7 @@ from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-from arms_cell.cell.tasks import CuttingArmTask, PullingArmTask
+from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask
 from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
@@ -40,10 +41,8 @@ class ArmControllerNode(DrainingNode):
         self.q_rest = np.asarray(self.params.arm(arm).initial_posture)
         self.states: StepHistory[JointState] = StepHistory()
         self.next_step = 0
-        command_topic = topics.CUTTING_COMMAND if arm == "cutting_arm" else topics.PULLING_COMMAND
-        joints_topic = topics.CUTTING_JOINTS if arm == "cutting_arm" else topics.PULLING_JOINTS
-        self.command_pub = self.publisher(command_topic)
-        self.subscribe(JointState, joints_topic.name, self.on_state)
+        self.command_pub = self.publisher(topics.ARM_COMMANDS[arm])
+        self.subscribe(JointState, topics.ARM_JOINTS[arm].name, self.on_state)
         self.decisions = follow_supervisor(self, self.params)
 
     def on_state(self, msg: JointState) -> None:
@@ -124,9 +123,22 @@ class PullingControllerNode(ArmControllerNode):
         return self.task.command(q, v, self.wrenches.get(step), tick).torque
 
 
+class CameraControllerNode(ArmControllerNode):
+    def __init__(self) -> None:
+        super().__init__("camera_controller", "camera_arm")
+        self.task = CameraArmTask(self.model, self.params.camera_controller, self.q_rest)
+
+    def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
+        return self.task.command(step * self.dt, q, v, tick).torque
+
+
 def cutting_main(args: list[str] | None = None) -> None:
     run_node("cutting_controller", CuttingControllerNode, args)
 
 
 def pulling_main(args: list[str] | None = None) -> None:
     run_node("pulling_controller", PullingControllerNode, args)
+
+
+def camera_main(args: list[str] | None = None) -> None:
+    run_node("camera_controller", CameraControllerNode, args)

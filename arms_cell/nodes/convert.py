@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from array import array
+
 import numpy as np
 import pinocchio as pin
 from builtin_interfaces.msg import Time
@@ -9,12 +11,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import (Point, Pose, PoseStamped, Quaternion, Transform, TransformStamped, Vector3,
                                Vector3Stamped, Wrench, WrenchStamped)
 from nav_msgs.msg import Path
-from sensor_msgs.msg import JointState, PointCloud2, PointField
+from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
+from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import FrameTransform
 from arms_cell.sim.cutting import BreakEvent, CutEvent, DamageEvent
 
@@ -116,6 +119,45 @@ def points_of_cloud(msg: PointCloud2) -> np.ndarray:
     if [f.name for f in msg.fields] != ["x", "y", "z"] or msg.point_step != 24:
         raise ValueError(f"expected a float64 x, y, z cloud, got fields {[f.name for f in msg.fields]}")
     return np.frombuffer(bytes(msg.data), dtype="<f8").reshape(-1, 3).copy()
+
+
+#: sensor_msgs/Image encodings of the camera's images, by numpy dtype and channel count.
+IMAGE_ENCODINGS = {(np.dtype(np.uint8), 3): "rgb8", (np.dtype(np.float32), 1): "32FC1"}
+IMAGE_DTYPES = {encoding: (dtype, channels) for (dtype, channels), encoding in IMAGE_ENCODINGS.items()}
+
+
+def image(stamp: Time, frame: str, pixels: np.ndarray) -> Image:
+    """A colour (H, W, 3) uint8 (rgb8) or depth (H, W) float32 (32FC1, m) image, rows top to bottom."""
+    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+    encoding = IMAGE_ENCODINGS[(pixels.dtype, channels)]
+    height, width = pixels.shape[:2]
+    data = np.ascontiguousarray(pixels)
+    return Image(header=header(stamp, frame), height=height, width=width, encoding=encoding,
+                 is_bigendian=int(data.dtype.byteorder == ">"), step=width * channels * data.dtype.itemsize,
+                 data=array("B", data.tobytes()))
+
+
+def pixels_of_image(msg: Image) -> np.ndarray:
+    """The pixels of an rgb8 or 32FC1 image: (H, W, 3) uint8 or (H, W) float32.
+
+    Raises ValueError on another encoding or a size that does not match."""
+    if msg.encoding not in IMAGE_DTYPES:
+        raise ValueError(f"image encoding {msg.encoding!r}: expected one of {sorted(IMAGE_DTYPES)}")
+    dtype, channels = IMAGE_DTYPES[msg.encoding]
+    if msg.step != msg.width * channels * dtype.itemsize or len(msg.data) != msg.step * msg.height:
+        raise ValueError(f"image of {len(msg.data)} bytes for {msg.width} x {msg.height} {msg.encoding}, "
+                         f"step {msg.step}")
+    pixels = np.frombuffer(msg.data, dtype=dtype.newbyteorder(">" if msg.is_bigendian else "<"))
+    shape = (msg.height, msg.width) if channels == 1 else (msg.height, msg.width, channels)
+    return pixels.astype(dtype, copy=False).reshape(shape)
+
+
+def camera_info(stamp: Time, frame: str, camera: PinholeCamera) -> CameraInfo:
+    """The camera's intrinsics as ROS camera drivers publish them (plumb_bob, no distortion)."""
+    info = camera.camera_info_arrays()
+    return CameraInfo(header=header(stamp, frame), height=info["height"], width=info["width"],
+                      distortion_model=info["distortion_model"], d=list(info["d"]), k=list(info["k"]),
+                      r=list(info["r"]), p=list(info["p"]))
 
 
 def float_array(values, label: str) -> Float64MultiArray:

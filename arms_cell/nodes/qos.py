@@ -12,6 +12,10 @@ present, not a replay of the last thousand messages. The latched topics (/tf_sta
 robot descriptions, published once) keep their one message for every late reader, as tf2's
 static broadcaster and robot_state_publisher do: transient-local, depth 1. The sim starts time only once its
 publishers have matched every subscriber known to the graph, the recorder's included.
+
+The camera's images are lockstep topics too (the vision waits on them), with a history of
+``IMAGE_DEPTH`` images instead of a thousand: at most two are in flight in lockstep, the recorder
+may lag by a second, and a thousand would hold half a gigabyte in the sim.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -23,17 +27,25 @@ LOCKSTEP_DEPTH = 1000
 #: The topics a node waits on before it answers a state.
 LOCKSTEP_TOPICS = frozenset(t.name for t in (
     topics.CUTTING_JOINTS, topics.PULLING_JOINTS, topics.WRENCH, topics.GROUND_TRUTH, topics.LINK_NODES,
-    topics.GUIDE_LINE, topics.CUTTING_COMMAND, topics.PULLING_COMMAND, topics.SEGMENT))
+    topics.GUIDE_LINE, topics.CUTTING_COMMAND, topics.PULLING_COMMAND, topics.SEGMENT, topics.CAMERA_JOINTS,
+    topics.CAMERA_COMMAND, topics.COLOR_IMAGE, topics.DEPTH_IMAGE))
+
+#: Images kept for late or slow readers (1 s at 30 Hz).
+IMAGE_DEPTH = 30
+IMAGE_TOPICS = frozenset(t.name for t in (topics.COLOR_IMAGE, topics.DEPTH_IMAGE))
 
 #: Published once, kept for late readers.
-LATCHED_TOPICS = frozenset(t.name for t in (topics.TF_STATIC, topics.CUTTING_DESCRIPTION, topics.PULLING_DESCRIPTION))
+LATCHED_TOPICS = frozenset(t.name for t in (topics.TF_STATIC, *topics.ARM_DESCRIPTIONS.values()))
 
 
 def qos_of(topic: str, depth: int = LOCKSTEP_DEPTH) -> QoSProfile:
     """The QoS every node of the cell uses on ``topic`` (the recorder with its own depth):
-    transient-local for the lockstep topics, and depth 1 for the latched ones, volatile for the others."""
+    transient-local for the lockstep topics, and depth 1 for the latched ones, volatile for the others;
+    at most ``IMAGE_DEPTH`` for the images."""
     if topic in LATCHED_TOPICS:
         depth = 1
+    elif topic in IMAGE_TOPICS:
+        depth = min(depth, IMAGE_DEPTH)
     durability = (DurabilityPolicy.TRANSIENT_LOCAL if topic in LOCKSTEP_TOPICS | LATCHED_TOPICS
                   else DurabilityPolicy.VOLATILE)
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,

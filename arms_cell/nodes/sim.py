@@ -1,8 +1,9 @@
 """``sim``: the PyBullet scene and the tissue, stepped in lockstep with the controllers.
 
 Each control period the node publishes the state at t_k (/clock, joint states, tool poses,
-wrench, ground truth; the intact link nodes when a camera frame is due), then waits until
-both effort commands stamped t_k and the supervisor's decision the knife executes at step k
+wrench, ground truth; when a camera frame is due, the intact link nodes, and with
+``vision.source: camera`` the eye-in-hand camera's colour and depth images), then waits until
+every arm's effort command stamped t_k and the supervisor's decision the knife executes at step k
 (its passage labels the period's cut events) have arrived, and only then advances to
 t_{k+1}. A command that does not come within ``lockstep.timeout`` (wall-clock seconds)
 stops the arms safely (the model-based brake of :mod:`arms_cell.control.brake`), names the
@@ -23,23 +24,22 @@ from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
 from arms_cell.cell.timing import camera_schedule, end_of_run
-from arms_cell.config.cell import ARM_NAMES
 from arms_cell.control.brake import brake_torque
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
 from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.sim.scene import Scene
 
-#: Which node sends each arm's commands, and on which topic.
-COMMAND_SOURCES = {"cutting_arm": ("cutting_controller", topics.CUTTING_COMMAND),
-                   "pulling_arm": ("pulling_controller", topics.PULLING_COMMAND)}
-DESCRIPTION_TOPICS = {"cutting_arm": topics.CUTTING_DESCRIPTION, "pulling_arm": topics.PULLING_DESCRIPTION}
+#: Which node sends each arm's commands.
+COMMAND_SOURCES = {"cutting_arm": "cutting_controller", "pulling_arm": "pulling_controller",
+                   "camera_arm": "camera_controller"}
 TABLE_FRAME = "table"
 TOOL_POSE_PERIOD = 0.01  # s of sim time between tool poses (100 Hz)
 
@@ -52,27 +52,32 @@ class SimNode(DrainingNode):
         self.get_logger().info(self.scene.integration_note)
         self.dt = self.scene.dt
         self.schedule = camera_schedule(self.params)
-        self.names = {arm: self.scene.models[arm].joint_names for arm in ARM_NAMES}
+        self.arm_names = self.scene.arm_names
+        self.names = {arm: self.scene.models[arm].joint_names for arm in self.arm_names}
         pub = self.publisher
         self.clock_pub = pub(topics.CLOCK)
-        self.joint_pubs = {"cutting_arm": pub(topics.CUTTING_JOINTS), "pulling_arm": pub(topics.PULLING_JOINTS)}
-        self.pose_pubs = {"cutting_arm": pub(topics.KNIFE_POSE), "pulling_arm": pub(topics.GRIPPER_POSE)}
+        self.joint_pubs = {arm: pub(topics.ARM_JOINTS[arm]) for arm in self.arm_names}
+        self.pose_pubs = {arm: pub(topics.ARM_TOOL_POSES[arm]) for arm in self.arm_names}
         self.wrench_pub = pub(topics.WRENCH)
         self.truth_pub = pub(topics.GROUND_TRUTH)
         self.events_pub = pub(topics.SIM_EVENTS)
         self.nodes_pub = pub(topics.LINK_NODES)
+        self.camera = PinholeCamera.from_params(self.params.camera) if self.scene.view is not None else None
+        if self.camera is not None:
+            self.image_pubs = [pub(topics.COLOR_IMAGE), pub(topics.DEPTH_IMAGE), pub(topics.CAMERA_INFO)]
+            self.optical_frame = f"camera_arm/{self.scene.models['camera_arm'].tool_frame}"
         self.marker_pub = pub(topics.LINK_MARKERS)
         self.status_pub = pub(topics.SIM_STATUS)
         self.meat_pub = pub(topics.MEAT_MARKERS)
         self.tf_pub = pub(topics.TF)
-        self.frames = {arm: ArmFrames(self.scene.models[arm], f"{arm}/") for arm in ARM_NAMES}
+        self.frames = {arm: ArmFrames(self.scene.models[arm], f"{arm}/") for arm in self.arm_names}
         self.publish_fixed_frames()
-        for arm, (_, topic) in COMMAND_SOURCES.items():
-            self.subscribe(JointState, topic.name, lambda msg, a=arm: self.on_command(a, msg))
+        for arm in self.arm_names:
+            self.subscribe(JointState, topics.ARM_COMMANDS[arm].name, lambda msg, a=arm: self.on_command(a, msg))
         self.decisions = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
-        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in ARM_NAMES})
+        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
         self.rejection_log = RateLimitedLog(1.0)
         self.paused = False
         self.started = False
@@ -104,7 +109,7 @@ class SimNode(DrainingNode):
             return
         waited = time.monotonic() - self.waiting_since
         if waited > self.params.lockstep.timeout:
-            silent = [f"{COMMAND_SOURCES[arm][0]} ({COMMAND_SOURCES[arm][1].name})" for arm in self.gate.missing()]
+            silent = [f"{COMMAND_SOURCES[arm]} ({topics.ARM_COMMANDS[arm].name})" for arm in self.gate.missing()]
             if not self.decisions.has_used_at(self.scene.step_index):
                 silent.append(f"supervisor ({topics.SEGMENT.name})")
             self.get_logger().error(
@@ -115,7 +120,7 @@ class SimNode(DrainingNode):
     def try_start(self) -> None:
         """Start once every wanted node is up and every subscriber the graph knows of each
         topic this node publishes is matched (nothing published at t = 0 is lost)."""
-        wanted = set(self.params.lockstep.wait_for_nodes)
+        wanted = set(self.params.lockstep.wait_for_nodes) | {COMMAND_SOURCES[arm] for arm in self.arm_names}
         if not wanted <= set(self.get_node_names()) or not self.all_matched():
             self.discovered_at = None
             return
@@ -159,7 +164,7 @@ class SimNode(DrainingNode):
         commands = self.gate.take()
         passage = self.decisions.used_at(self.scene.step_index).passage
         try:
-            self.scene.step(commands["cutting_arm"], commands["pulling_arm"], passage)
+            self.scene.step(commands, passage)
         except ArmsCellError as exc:
             self.get_logger().error(f"simulation stopped: {exc}")
             self.safe_stop()
@@ -173,11 +178,11 @@ class SimNode(DrainingNode):
 
     def publish_state(self) -> None:
         """The state of the current step: first what the controllers wait on (joint states,
-        wrench), then the ground truth (the supervisor's, two periods ahead of its use), then
-        what only viewers and the recorder read."""
+        wrench), then the ground truth (the supervisor's, two periods ahead of its use), the
+        camera's input when a frame is due, then what only viewers and the recorder read."""
         scene, k = self.scene, self.scene.step_index
         stamp = convert.stamp_of_step(k, self.dt)
-        readings = {arm: scene.reading(arm) for arm in ARM_NAMES}
+        readings = {arm: scene.reading(arm) for arm in self.arm_names}
         for arm, reading in readings.items():
             self.joint_pubs[arm].publish(
                 convert.joint_state(stamp, self.names[arm], reading.q, reading.v, scene.applied_torque[arm]))
@@ -185,6 +190,8 @@ class SimNode(DrainingNode):
         self.truth_pub.publish(convert.float_array(scene.ground_truth().encode(), LAYOUT_LABEL))
         if self.schedule.due(k):
             self.nodes_pub.publish(convert.point_cloud(stamp, scene.tissue.intact_link_nodes()))
+            if self.camera is not None:
+                self.publish_images(stamp)
         if k % self.clock_every == 0:
             self.clock_pub.publish(ClockMsg(clock=stamp))
         if k >= self.next_pose_step:
@@ -212,12 +219,20 @@ class SimNode(DrainingNode):
         each arm's robot description."""
         table = FrameTransform(WORLD_FRAME, TABLE_FRAME, np.eye(3),  # the table's top centre
                                np.array([*self.params.sim.table_center_xy, self.params.tissue.geometry.table_height]))
-        edges = [table] + [self.frames[arm].static() for arm in ARM_NAMES]
-        self.latched_pubs = {topic.name: self.publisher(topic) for topic in (topics.TF_STATIC,
-                                                                             *DESCRIPTION_TOPICS.values())}
+        edges = [table] + [self.frames[arm].static() for arm in self.arm_names]
+        descriptions = {arm: topics.ARM_DESCRIPTIONS[arm] for arm in self.arm_names}
+        self.latched_pubs = {topic.name: self.publisher(topic) for topic in (topics.TF_STATIC, *descriptions.values())}
         self.latched_pubs[topics.TF_STATIC.name].publish(convert.tf_message(convert.stamp_of_step(0, self.dt), edges))
-        for arm, topic in DESCRIPTION_TOPICS.items():
+        for arm, topic in descriptions.items():
             self.latched_pubs[topic.name].publish(String(data=self.frames[arm].description()))
+
+    def publish_images(self, stamp) -> None:
+        """The eye-in-hand camera's colour and depth images of the current state, and its intrinsics."""
+        rgb, depth = self.scene.render_camera()
+        color_pub, depth_pub, info_pub = self.image_pubs
+        color_pub.publish(convert.image(stamp, self.optical_frame, rgb))
+        depth_pub.publish(convert.image(stamp, self.optical_frame, depth))
+        info_pub.publish(convert.camera_info(stamp, self.optical_frame, self.camera))
 
     def publish_events(self, stamp) -> None:
         """The cut, break and damage events logged since the last state, one status each."""
@@ -239,20 +254,20 @@ class SimNode(DrainingNode):
             self.scene.step_index) else 0
         for _ in range(int(round(self.params.lockstep.hold_time / self.dt))):
             torques = {}
-            for arm in ARM_NAMES:
+            for arm in self.arm_names:
                 reading = self.scene.reading(arm)
                 wrench = self.scene.wrench if arm == "pulling_arm" else None
                 torques[arm] = brake_torque(self.scene.models[arm], reading.q, reading.v, rate, wrench)
-            self.scene.step(torques["cutting_arm"], torques["pulling_arm"], passage)
+            self.scene.step(torques, passage)
             self.publish_state()
-        speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in ARM_NAMES}
+        speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in self.arm_names}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
         raise SystemExit(ExitCode.NODE_FAILED)
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.scene.close()
         self.scene = Scene(self.params, gui=self.params.sim.gui)
-        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in ARM_NAMES})
+        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
         self.reset_periodic()
         response.success, response.message = True, "reset to t = 0"
         if self.started:

@@ -32,7 +32,8 @@ class SupervisorNode(DrainingNode):
         self.dt = self.params.dt
         knife = load_arm(self.params.cutting_arm)
         rotation, position = knife.tool_pose(np.asarray(self.params.cutting_arm.initial_posture))
-        self.supervisor = Supervisor(self.params.supervisor, position, rotation, reach_check=knife_reach(knife))
+        self.supervisor = Supervisor(self.params.supervisor, position, rotation, reach_check=knife_reach(knife),
+                                     retreat_to_start=self.params.retreat_to_start)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.knife: StepHistory[np.ndarray] = StepHistory()
         self.intact: StepHistory[int] = StepHistory()

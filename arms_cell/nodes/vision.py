@@ -1,6 +1,9 @@
 """``vision``: the simulated camera. Turns each snapshot of the intact links' nodes (sent by
 the sim at the camera rate) into the guide line, /vision/guide_line (nav_msgs/Path, world
 frame, ordered by x; an empty path when no line can be seen), stamped like the snapshot.
+With ``vision.source: camera`` the line is extracted instead from the eye-in-hand camera's
+colour and depth images, back-projected from the camera's pose given by the camera arm's
+kinematics at the image's step (its joint states).
 
 The line is taken at the depth of the supervisor's current passage (the decision the
 controllers use at the snapshot's step, see arms_cell.cell.timing), or at the top of the surface
@@ -10,10 +13,11 @@ before the first passage.
 from __future__ import annotations
 
 import numpy as np
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import Image, JointState, PointCloud2
 from visualization_msgs.msg import Marker
 
-from arms_cell.cell.timing import StepHistory
+from arms_cell.cell.timing import StepHistory, camera_schedule
+from arms_cell.model.arms import load_arm
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
@@ -35,7 +39,17 @@ class VisionNode(DrainingNode):
         self.pending: list[int] = []
         self.line_pub = self.publisher(topics.GUIDE_LINE)
         self.marker_pub = self.publisher(topics.GUIDE_LINE_MARKER)
-        self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
+        self.from_images = self.params.vision.source == "camera"
+        if self.from_images:
+            self.schedule = camera_schedule(self.params)
+            self.camera_arm = load_arm(self.params.camera_arm)
+            self.images = {kind: StepHistory(keep=64) for kind in ("color", "depth")}
+            self.camera_poses: StepHistory[tuple[np.ndarray, np.ndarray]] = StepHistory(keep=64)
+            self.subscribe(Image, topics.COLOR_IMAGE.name, lambda msg: self.on_image("color", msg))
+            self.subscribe(Image, topics.DEPTH_IMAGE.name, lambda msg: self.on_image("depth", msg))
+            self.subscribe(JointState, topics.CAMERA_JOINTS.name, self.on_camera_joints)
+        else:
+            self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
         self.decisions = follow_supervisor(self, self.params)
 
     def on_nodes(self, msg: PointCloud2) -> None:
@@ -47,12 +61,42 @@ class VisionNode(DrainingNode):
             return
         self.pending.append(step)
 
+    def on_image(self, kind: str, msg: Image) -> None:
+        step = step_of_stamp(msg.header.stamp, self.dt)
+        try:
+            self.images[kind].add(step, convert.pixels_of_image(msg))
+        except ValueError as exc:
+            self.get_logger().warning(f"ignored {kind} image: {exc}", throttle_duration_sec=1.0)
+            return
+        if kind == "color":
+            self.pending.append(step)
+
+    def on_camera_joints(self, msg: JointState) -> None:
+        """Keep the camera's pose (forward kinematics of the camera arm) at the image steps."""
+        step = step_of_stamp(msg.header.stamp, self.dt)
+        if self.schedule.due(step):
+            self.camera_poses.add(step, self.camera_arm.tool_pose(np.array(msg.position)))
+
+    def ready(self, step: int) -> bool:
+        """Whether every input of the frame of ``step`` has arrived."""
+        if not self.decisions.has_used_at(step):
+            return False
+        return not self.from_images or (self.images["depth"].has(step) and self.camera_poses.has(step))
+
+    def capture(self, step: int) -> np.ndarray | None:
+        ceiling = self.decisions.used_at(step).viewing_depth
+        if not self.from_images:
+            return self.camera.capture_links(step * self.dt, self.snapshots.get(step), ceiling)
+        rotation, position = self.camera_poses.get(step)
+        return self.camera.capture_image(step * self.dt, self.images["color"].get(step),
+                                         self.images["depth"].get(step), rotation, position, ceiling)
+
     def process(self) -> None:
-        """Capture each pending snapshot once the decision used at its step is known."""
-        while self.pending and self.decisions.has_used_at(self.pending[0]):
+        """Capture each pending frame once the decision used at its step (and, from images,
+        the depth image and the camera's pose of its step) are known."""
+        while self.pending and self.ready(self.pending[0]):
             step = self.pending.pop(0)
-            line = self.camera.capture_links(step * self.dt, self.snapshots.get(step),
-                                             self.decisions.used_at(step).viewing_depth)
+            line = self.capture(step)
             if line is None:
                 self.get_logger().info(f"no guide line at step {step}", throttle_duration_sec=2.0)
             stamp = convert.stamp_of_step(step, self.dt)

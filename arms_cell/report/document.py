@@ -9,7 +9,7 @@ from typing import Any
 
 from arms_cell.interfaces import topics
 from arms_cell.report.data import Run
-from arms_cell.report.figures import force_position_figure, links_cut_figure, passage_figure
+from arms_cell.report.figures import camera_frame_figure, force_position_figure, links_cut_figure, passage_figure
 from arms_cell.report.scenes import CAMERA, INSTANTS, MEAT_MARKERS, write_pictures
 
 REPORT_FILE = "report.md"
@@ -100,6 +100,13 @@ def write_report(runs: list[Run], out: Path) -> Path:
     text += _images([(force, "pulling force and pulling-frame y")])
     text += ["", "## Links cut over time"] + _images([(links, "links cut over time")])
     text += ["", "## The cell at the start and end of each cutting phase", ""] + scene_section(runs, out)
+    seen = [(camera_frame_figure(run, out / f"camera_frames_{column}.png"), f"{run.label}: camera frames")
+            for column, run in enumerate(runs, 1) if run.params.vision.source == "camera"]
+    if seen:
+        text += ["", "## The eye-in-hand camera's view", "",
+                 f"A frame of {topics.COLOR_IMAGE.name} at the middle of each passage's cut, with the guide line "
+                 f"extracted from it ({topics.GUIDE_LINE.name}, same stamp) projected back into it."]
+        text += _images(seen)
     path = out / REPORT_FILE
     path.write_text("\n".join(text) + "\n")
     return path

@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 
 from arms_cell.interfaces import topics
+from arms_cell.report.camera_frames import camera_frames
 from arms_cell.report.data import Passage, Run
 
 DPI = 100
@@ -146,6 +147,24 @@ def links_cut_figure(runs: list[Run], path: Path) -> Path | None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper left")
     fig.suptitle("Links cut by the knife over time, by passage")
+    return _save(fig, path)
+
+
+def camera_frame_figure(run: Run, path: Path) -> Path | None:
+    """The eye-in-hand camera's frame at the middle of each passage's cut, with the guide line
+    extracted from it drawn over it (:func:`arms_cell.report.camera_frames.camera_frames`); None
+    when the bag has no frame with its line and camera pose."""
+    frames = camera_frames(run)
+    if not frames:
+        return None
+    fig, axes = _figure(1, len(frames), 2.6)
+    for ax, (number, rgb, pixels, _) in zip(axes[0], frames):
+        ax.imshow(rgb)
+        if pixels is not None:
+            ax.plot(pixels[:, 0], pixels[:, 1], "-", color="tab:blue", linewidth=1.0, label="guide line extracted")
+        ax.set_title(f"passage {number}" + ("" if pixels is not None else " (no line seen)"))
+        ax.set_axis_off()
+    axes[0][0].legend(loc="lower left", fontsize="small")
     return _save(fig, path)
 
 

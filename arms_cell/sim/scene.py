@@ -1,4 +1,4 @@
-"""The cell in PyBullet: two torque-controlled LWRs, the table, and the tissue coupled to them.
+"""The cell in PyBullet: two torque-controlled LWRs (three with the eye-in-hand camera's), the table, and the tissue coupled to them.
 
 PyBullet integrates the arms (and carries the table for viewers). The muscles and the
 aponeurosis are integrated by the backend ``tissue.backend`` names: the default lattice
@@ -16,18 +16,21 @@ the knife tested against every intact link.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from arms_cell.config.cell import ARM_NAMES, CellParams
+from arms_cell.config.cell import CAMERA_ARM, CellParams
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.model.arms import load_arm
+from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.robot import ArmModel
 from arms_cell.sim.bullet_arm import BulletArm
 from arms_cell.sim.bullet_tissue import BulletTissue
+from arms_cell.sim.camera_view import CameraView
 from arms_cell.sim.lattice_tissue import LatticeTissue
 from arms_cell.sim.tissue_model import TissueModel
 from arms_cell.sim.valley import ValleyReading, level_of_passage, read_valley
@@ -60,7 +63,8 @@ class Scene:
         self._add_table()
         self.tissue: TissueModel = (BulletTissue(tissue, self.dt, self.client, self.table) if soft
                                     else LatticeTissue(tissue))
-        self.models: dict[str, ArmModel] = {arm: load_arm(params.arm(arm)) for arm in ARM_NAMES}
+        self.arm_names = params.arm_names
+        self.models: dict[str, ArmModel] = {arm: load_arm(params.arm(arm)) for arm in self.arm_names}
         self.arms = {
             arm: BulletArm(self.client, arm, model, np.asarray(params.arm(arm).initial_posture))
             for arm, model in self.models.items()
@@ -72,9 +76,11 @@ class Scene:
         self.links_at_passage_start = self.tissue.intact
         self.step_index = 0
         self.wrench = np.zeros(6)  # what the pulling tool exerts on the object: [f; 0]
-        self.applied_torque = {arm: np.zeros(7) for arm in ARM_NAMES}
-        self.limit_crossings = {arm: 0 for arm in ARM_NAMES}  # periods with a joint beyond its limit
-        self._readings = {arm: self._read(arm) for arm in ARM_NAMES}
+        self.applied_torque = {arm: np.zeros(7) for arm in self.arm_names}
+        self.limit_crossings = {arm: 0 for arm in self.arm_names}  # periods with a joint beyond its limit
+        self._readings = {arm: self._read(arm) for arm in self.arm_names}
+        self.view = (CameraView(self.client, PinholeCamera.from_params(params.camera), self.tissue)
+                     if CAMERA_ARM in self.arm_names else None)
         self.tissue.cut(self._readings["cutting_arm"].tool_position, passage=0)
 
     def _add_table(self) -> None:
@@ -97,16 +103,16 @@ class Scene:
         rotation, position = model.tool_pose(q)
         return ArmReading(q, v, rotation, position, model.jacobian(q) @ v)
 
-    def step(self, cutting_torque: np.ndarray, pulling_torque: np.ndarray, passage: int) -> None:
-        """Advance one control period under these joint torques (N m); see the module doc.
+    def step(self, torques: Mapping[str, np.ndarray], passage: int) -> None:
+        """Advance one control period under each arm's joint torques (N m, by arm name, one for
+        every arm of the cell); see the module doc.
 
         ``passage`` (1-based, 0 before the first) is the passage the knife is executing: the
         cut and damage events of the period carry it.
         """
         if passage != self.passage:
             self.passage, self.links_at_passage_start = passage, self.tissue.intact
-        torques = {"cutting_arm": cutting_torque, "pulling_arm": pulling_torque}
-        applied = {arm: self.arms[arm].apply_torque(tau) for arm, tau in torques.items()}
+        applied = {arm: self.arms[arm].apply_torque(torques[arm]) for arm in self.arm_names}
         pull = self._readings["pulling_arm"]
         force = self.tissue.step(self.dt, pull.tool_position, pull.tool_twist[:3])
         self.arms["pulling_arm"].apply_tool_force(-force, pull.tool_position)
@@ -115,11 +121,19 @@ class Scene:
         self.step_index += 1
         self.applied_torque = applied
         self.wrench = np.concatenate([force, np.zeros(3)])
-        self._readings = {arm: self._read(arm) for arm in ARM_NAMES}
+        self._readings = {arm: self._read(arm) for arm in self.arm_names}
         for arm, reading in self._readings.items():
             limits = self.models[arm].limits
             self.limit_crossings[arm] += int(np.any(reading.q < limits.lower) or np.any(reading.q > limits.upper))
         self.tissue.cut(self._readings["cutting_arm"].tool_position, passage)
+
+    def render_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """The eye-in-hand camera's (rgb (H, W, 3) uint8, depth (H, W) float32 m, NaN where nothing
+        is seen) at the current state, from the camera arm's optical frame (its tool frame)."""
+        if self.view is None:
+            raise RuntimeError("no camera in this cell (vision.source is not camera)")
+        camera = self._readings[CAMERA_ARM]
+        return self.view.render(camera.tool_rotation, camera.tool_position)
 
     def valley_reading(self) -> ValleyReading | None:
         """The knife against the true valley of the current passage (:mod:`arms_cell.sim.valley`:

@@ -264,6 +264,14 @@ class TissueModel(ABC):
         return self._link_nodes.copy()
 
     @property
+    def link_grid_shape(self) -> tuple[int, int]:
+        """(columns along x, levels along z) of the links: link i is column i // levels, level
+        i % levels (levels numbered upward)."""
+        p = self.params.aponeurosis
+        columns, levels = self._faces["A"][0].shape
+        return len(range(0, columns, p.stride_x)), len(range(0, levels, p.stride_z))
+
+    @property
     def link_rest_length(self) -> np.ndarray:
         """(L,) rest length of each link (the faces' gap), m."""
         return self._link_rest_length.copy()

@@ -3,7 +3,9 @@
 For each passage k at depth z_k (Table II): ACQUIRE a fresh guide line from the camera and
 fit it (7) (to its points at the passage's level, :meth:`Supervisor.level_points`); APPROACH above its start at the approach height; DESCEND to the passage depth,
 then fit the passage again to the latest line, so that the cut starts from the valley as it is
-then (with or without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up. The run is DONE
+then (with or without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up
+(and then, with ``retreat_to_start``, back above the passage's start, so that the cutting arm
+is out of the eye-in-hand camera's view of the valley when the next line is taken). The run is DONE
 when every link is cut (after the retreat), and FAILED when the guide line stays unavailable
 or the passages run out with links left. Pure logic: it sees the knife position, the count
 of intact links and the camera's guide lines, and gives the knife's motion segment.
@@ -98,7 +100,10 @@ class Supervisor:
     planned: PassageTrajectory | None = None
     #: Why the knife cannot reach a tool point (None when it can); None: no reach check.
     reach_check: Callable[[np.ndarray], str | None] | None = None
+    #: After the retreat up, go back above the passage's start (out of the camera's view).
+    retreat_to_start: bool = False
     _phase_since: float = 0.0
+    _back_at_start: bool = False
     _knife: np.ndarray | None = None
     _separated: bool = False
 
@@ -213,6 +218,12 @@ class Supervisor:
             end = self.planned.end
             lift = np.array([end[0], end[1], self.params.approach_height])
             self._move(t, Phase.RETREAT, lift, self.segment.sample(t).rotation)
+            self._back_at_start = not self.retreat_to_start
+        elif phase is Phase.RETREAT and segment_done and not self._back_at_start:
+            start = self.planned.start
+            self._move(t, Phase.RETREAT, np.array([start[0], start[1], self.params.approach_height]),
+                       self.segment.sample(t).rotation)
+            self._back_at_start = True
         elif phase is Phase.RETREAT and segment_done:
             if links_intact == 0:
                 self._enter(Phase.DONE, t)

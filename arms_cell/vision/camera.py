@@ -1,4 +1,6 @@
-"""Simulated camera: reports the guide line at a fixed rate, with seeded Gaussian noise."""
+"""Simulated camera: reports the guide line at a fixed rate, either read off the intact links'
+nodes with seeded Gaussian noise (the paper's equivalent visual primitive) or extracted from
+the eye-in-hand camera's colour and depth images (:mod:`arms_cell.vision.image_line`)."""
 
 from __future__ import annotations
 
@@ -8,7 +10,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from arms_cell.config.camera import CameraParams
+from arms_cell.model.camera import PinholeCamera
 from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable, cutting_surface, link_midpoints
+from arms_cell.vision.image_line import guide_line_from_image
 
 
 def frame_index(t: float, rate_hz: float) -> int:
@@ -36,6 +40,7 @@ class Camera:
             samples=params.samples, min_points=params.min_points, column_half_width=params.column_half_width)
         self._noise = np.random.default_rng(params.seed)
         self._last_frame: int | None = None
+        self.pinhole = PinholeCamera.from_params(params)
 
     def image_due(self, t: float) -> bool:
         """True if no image was captured yet in the frame period containing sim time t (s)."""
@@ -69,6 +74,26 @@ class Camera:
         (2L, 3); None when no line can be seen (too few links left)."""
         try:
             return self.capture(t, link_midpoints(link_nodes), ceiling=ceiling)
+        except GuideLineUnavailable:
+            return None
+
+    def true_line(self, link_nodes: ArrayLike, ceiling: float | None) -> NDArray[np.float64] | None:
+        """The noise-free top line (no higher than ``ceiling``) of the intact links given as node
+        pairs (2L, 3): the truth a seen line is measured against; None when there is none."""
+        try:
+            return cutting_surface(link_midpoints(link_nodes)).top_line(self.sampling, ceiling)
+        except GuideLineUnavailable:
+            return None
+
+    def capture_image(self, t: float, rgb: np.ndarray, depth: np.ndarray, rotation: np.ndarray,
+                      position: np.ndarray, ceiling: float | None) -> NDArray[np.float64] | None:
+        """The top line (no higher than ``ceiling``) extracted from a colour (H, W, 3) uint8 and
+        depth (H, W) float32 (m) image taken at sim time t (s) from the optical frame at
+        (rotation, position) in the world; None when no line can be seen. The image itself is
+        the noise (pixels, occlusion): none is added."""
+        self._last_frame = self._frame_index(t)
+        try:
+            return guide_line_from_image(rgb, depth, self.pinhole, rotation, position, self.sampling, ceiling)
         except GuideLineUnavailable:
             return None
 

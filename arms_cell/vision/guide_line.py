@@ -261,6 +261,19 @@ def _enough_points(points: NDArray[np.float64], min_points: int, where: str) -> 
     return defined
 
 
+def lateral_errors(line: ArrayLike, reference: ArrayLike, level_band: float = 0.005) -> NDArray[np.float64]:
+    """|y_i − y_ref(x_i)| (m) at each point of ``line`` ((M, 3), m) within the x span of
+    ``reference`` ((K, 3) ordered by x, K ≥ 2) and within ``level_band`` (m) of its height there,
+    y_ref and z_ref linearly interpolated along x: how far across the valley a seen line is from
+    the true one at the same level, point by point (where the two are at different levels, e.g.
+    the reference's end column on a deformed corner, they are not the same line)."""
+    line, reference = np.asarray(line, dtype=float).reshape(-1, 3), np.asarray(reference, dtype=float).reshape(-1, 3)
+    line = line[(line[:, 0] >= reference[0, 0]) & (line[:, 0] <= reference[-1, 0])]
+    same_level = np.abs(line[:, 2] - np.interp(line[:, 0], reference[:, 0], reference[:, 2])) <= level_band
+    line = line[same_level]
+    return np.abs(line[:, 1] - np.interp(line[:, 0], reference[:, 0], reference[:, 1]))
+
+
 def link_midpoints(link_nodes: ArrayLike) -> NDArray[np.float64]:
     """Midpoints (L, 3) of links given as node pairs (2L, 3): rows 2i and 2i+1 are link i's.
 

@@ -8,8 +8,9 @@ sample, the top of the membrane, no higher than the passage's depth when one is 
 Colour model (what the segmentation assumes): the scene is rendered by PyBullet's TinyRenderer
 under its default lighting, which scales a surface's colour by one shading factor (about 0.6
 to 1.0, no specular highlight, no tinted light, no anti-aliasing), so the ratios g/r and b/r of
-a surface's pixels are those of its rgba colour. The membrane is APONEUROSIS_RGBA, g/r = 0.97,
-b/r = 0.79; the other colours in view are far from it: the muscles (MUSCLE_RGBA, g/r = b/r =
+a surface's pixels are those of its rgba colour. The membrane is APONEUROSIS_RGBA
+(:mod:`arms_cell.interfaces.appearance`, what the sim's renderer draws), g/r = 0.97, b/r = 0.79;
+the other colours in view are far from it: the muscles (MUSCLE_RGBA, g/r = b/r =
 0.21), the table and TinyRenderer's white background (grey, g/r = b/r = 1), the arms' URDF
 material lwr_orange (1.0, 0.5, 0.0: b/r = 0). Pixels darker than MIN_RED (whose ratios
 quantisation blurs) are not membrane.
@@ -20,13 +21,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from arms_cell.interfaces.appearance import APONEUROSIS_RGBA
+from arms_cell.model.camera import PinholeCamera
 from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable
-from arms_cell.vision.pinhole import PinholeCamera
-
-#: The membrane's colour as the renderer draws it: a pearly, yellowish white.
-APONEUROSIS_RGBA: tuple[float, float, float, float] = (0.95, 0.92, 0.75, 1.0)
-#: The muscles' colour: beef red.
-MUSCLE_RGBA: tuple[float, float, float, float] = (0.62, 0.13, 0.13, 1.0)
 
 #: Largest difference of a pixel's g/r and b/r from the membrane's to count as membrane.
 RATIO_TOLERANCE = 0.06
@@ -71,7 +68,9 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
     The membrane pixels with a depth are back-projected; the x samples cover their x extent. In
     each bin the top is the MIN_BIN_PIXELS-th highest z (a few stray pixels cannot raise it),
     the points within TOP_BAND below it are the top of the membrane, and the bin's point is
-    (x sample, median y, median z) of those. Bins of fewer than MIN_BIN_PIXELS points give none.
+    (x sample, mean y, mean z) of those (the mean over a band a few pixels wide, seen at a slant,
+    resolves y below a pixel; a median stays on one row). Bins of fewer than MIN_BIN_PIXELS points
+    give none.
 
     Returns: (M, 3) points ordered by increasing x, M ≥ sampling.min_points.
     Raises: GuideLineUnavailable if fewer than sampling.min_points bins give a point.
@@ -101,13 +100,10 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
     if len(found) < sampling.min_points:
         raise GuideLineUnavailable(len(found), sampling.min_points,
                                    f"too few x bins with {MIN_BIN_PIXELS} aponeurosis pixels {where}")
-    return np.column_stack([x_samples[found], _bin_medians(bins, points[:, 1]), _bin_medians(bins, points[:, 2])])
+    return np.column_stack([x_samples[found], _bin_means(bins, points[:, 1]), _bin_means(bins, points[:, 2])])
 
 
-def _bin_medians(bins: NDArray[np.intp], values: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The median of ``values`` in each bin present, bins in increasing order."""
-    order = np.lexsort((values, bins))
-    bins, values = bins[order], values[order]
-    starts = np.flatnonzero(np.r_[True, bins[1:] != bins[:-1]])
-    counts = np.diff(np.r_[starts, len(bins)])
-    return (values[starts + (counts - 1) // 2] + values[starts + counts // 2]) / 2.0
+def _bin_means(bins: NDArray[np.intp], values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The mean of ``values`` in each bin present, bins in increasing order."""
+    present, index = np.unique(bins, return_inverse=True)
+    return np.bincount(index, weights=values, minlength=len(present)) / np.bincount(index, minlength=len(present))
