@@ -43,11 +43,13 @@ def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], Any]:
 
 
 def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTruth | None, Any]:
-    """The run's samples in step order (steps present on every needed topic), the last
-    ground truth, and the last supervisor state message."""
+    """The run's samples in step order (steps present on every needed topic, before the last
+    state: the in-process runner samples the states it steps from, not the one it ends at), the
+    last ground truth, and the last supervisor state message."""
     dt = params.dt
     streams, last_state = _by_step(bag, dt)
-    steps = sorted(set.intersection(*(set(s) for s in streams.values())))
+    end = max(streams[topics.GROUND_TRUTH.name], default=0)
+    steps = sorted(k for k in set.intersection(*(set(s) for s in streams.values())) if k < end)
     direction = params.pulling_controller.direction
     pulling_arm = params.pulling_arm
     _, reference = load_arm(pulling_arm).tool_pose(np.asarray(pulling_arm.initial_posture))
@@ -69,10 +71,11 @@ def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTrut
     return out, GroundTruth.decode(truths[max(truths)]) if truths else None, last_state
 
 
-def camera_line_figures(bag: Path, params: CellParams) -> CameraLineFigures:
+def camera_line_figures(bag: Path, params: CellParams, end: int) -> CameraLineFigures:
     """The image lines (/vision/guide_line) against the true top lines of the intact links at
-    the same steps (/sim/link_nodes), at the ceiling of the decision used at each step (the
-    supervisor's of SUPERVISOR_DELAY periods before), as the in-process runner measures them."""
+    the same steps (/sim/link_nodes) before the last state ``end``, at the ceiling of the
+    decision used at each step (the supervisor's of SUPERVISOR_DELAY periods before), as the
+    in-process runner measures them."""
     dt, decode = params.dt, TickDecoder()
     rotation, position = load_arm(params.cutting_arm).tool_pose(np.asarray(params.cutting_arm.initial_posture))
     initial = initial_tick(position, rotation)
@@ -87,7 +90,7 @@ def camera_line_figures(bag: Path, params: CellParams) -> CameraLineFigures:
             streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg
     camera, figures = Camera(params.camera), CameraLineFigures()
     nodes, lines = streams.values()
-    for step in sorted(set(nodes) & set(lines)):
+    for step in sorted(k for k in set(nodes) & set(lines) if k < end):
         source = step - SUPERVISOR_DELAY
         decision = initial if source < 0 else ticks.get(source)
         if decision is None:
@@ -121,5 +124,5 @@ def summary_from_bag(bag: str | Path, params: CellParams, wall_time: float = mat
     outcome = values.get("phase", "unknown")
     if outcome not in ("done", "failed"):
         outcome = "timeout" if outcome != "unknown" else outcome
-    lines = camera_line_figures(bag, params) if params.vision.source == "camera" else None
+    lines = camera_line_figures(bag, params, truth.step) if params.vision.source == "camera" else None
     return make_summary(params, figures, totals, outcome, values.get("failure", ""), truth.step, wall_time, lines)
