@@ -159,3 +159,11 @@ def test_a_camera_too_low_over_the_knife_is_refused() -> None:
                                                                                camera_height=0.55))
     with pytest.raises(ConfigError, match=r"camera_arm\.base_position.*clearance"):
         check_cell(params)
+
+
+def test_aims_the_camera_arm_reaches_only_past_its_joint_limits_are_refused() -> None:
+    """At aim_x_max 0.55 m the camera (0.71 m from the base in x) folds joint 4 to 122 deg (limit 120)."""
+    params = dataclasses.replace(PARAMS, camera_controller=dataclasses.replace(PARAMS.camera_controller,
+                                                                               aim_x_max=0.55))
+    with pytest.raises(ConfigError, match=r"camera_arm\.base_position.*within the joint limits \(joints \[4\]"):
+        check_cell(params)

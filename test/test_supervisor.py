@@ -155,3 +155,100 @@ def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
     _, bent = supervisor.plan(line, 3)  # depth 0.31: no point near it, the whole line
     assert abs(bent[2] - 1.0) > 0.05
     assert np.array_equal(make().level_points(line, 1), line)  # the default band 0: every point
+
+
+def segments_of(supervisor: Supervisor, links_per_passage: list[int], t_max: float = 120.0) -> list:
+    """Step the supervisor as :func:`run` does; every segment it started, in order, with the
+    phase the supervisor entered next after it."""
+    intact = sum(links_per_passage)
+    segments, t = [supervisor.segment], 0.0
+    while t < t_max and not supervisor.finished:
+        phase = supervisor.phase
+        new = supervisor.update(t, supervisor.target(t).position, intact, LINE, t)
+        if new is Phase.CUT and phase is not Phase.CUT:
+            intact -= links_per_passage[supervisor.passage_index - 1]
+        if supervisor.segment is not segments[-1]:
+            segments.append(supervisor.segment)
+        t += DT
+    return segments
+
+
+def retreats(segments: list) -> list[list]:
+    """The RETREAT segments after each passage's cut, one list per passage."""
+    out = []
+    for previous, segment in zip(segments, segments[1:]):
+        if segment.phase is Phase.RETREAT:
+            if previous.phase is Phase.CUT:
+                out.append([])
+            out[-1].append(segment)
+    return out
+
+
+def test_retreat_to_start_goes_up_then_back_above_the_passage_start_before_acquiring() -> None:
+    supervisor = make()
+    supervisor.retreat_to_start = True
+    segments = segments_of(supervisor, [4, 3, 3])
+    assert supervisor.phase is Phase.DONE
+    phases = [s.phase for s in segments]
+    one_passage = [Phase.APPROACH, Phase.DESCEND, Phase.CUT, Phase.RETREAT, Phase.RETREAT]
+    # WAIT's hold, then per passage its five moves (ACQUIRE and DONE start none)
+    assert phases == [Phase.WAIT] + one_passage * 3
+    per_passage = retreats(segments)
+    assert len(per_passage) == 3
+    h = supervisor.params.approach_height
+    for record, (cut, (up, back)) in zip(supervisor.passages,
+                                         zip([s for s in segments if s.phase is Phase.CUT], per_passage)):
+        end, start = cut.motion.end, cut.motion.start
+        assert record.x_start == pytest.approx(start[0]) and record.x_end == pytest.approx(end[0])
+        # straight up from the end of the cut: same x, y, only z changes
+        np.testing.assert_allclose(up.motion.p0, end, atol=1e-9)
+        np.testing.assert_allclose(up.motion.p1, [end[0], end[1], h], atol=1e-12)
+        # then across at the approach height, to above the passage's start
+        np.testing.assert_allclose(back.motion.p0, up.motion.p1, atol=1e-9)
+        np.testing.assert_allclose(back.motion.p1, [start[0], start[1], h], atol=1e-12)
+        assert back.t0 == pytest.approx(up.t_end, abs=2 * DT)
+        assert end[0] - start[0] > 0.3  # the move back is the passage's length (0.25..0.55 m + margins)
+    # ACQUIRE follows the second retreat move only: the next APPROACH starts where it ended
+    approaches = [s for s in segments if s.phase is Phase.APPROACH]
+    for (_, back), approach in zip(per_passage, approaches[1:]):
+        np.testing.assert_allclose(approach.motion.p0, back.motion.p1, atol=1e-9)
+        assert approach.t0 >= back.t_end
+
+
+def test_retreat_up_by_default_ends_above_the_passage_end() -> None:
+    supervisor = make()
+    assert supervisor.retreat_to_start is False
+    segments = segments_of(supervisor, [4, 3, 3])
+    assert supervisor.phase is Phase.DONE
+    one_passage = [Phase.APPROACH, Phase.DESCEND, Phase.CUT, Phase.RETREAT]
+    assert [s.phase for s in segments] == [Phase.WAIT] + one_passage * 3
+    h = supervisor.params.approach_height
+    cuts = [s for s in segments if s.phase is Phase.CUT]
+    per_passage = retreats(segments)
+    assert [len(r) for r in per_passage] == [1, 1, 1]
+    approaches = [s for s in segments if s.phase is Phase.APPROACH]
+    for cut, (up,), approach in zip(cuts, per_passage, approaches[1:] + [None]):
+        end = cut.motion.end
+        np.testing.assert_allclose(up.motion.p1, [end[0], end[1], h], atol=1e-12)
+        if approach is not None:  # the next passage's approach starts above the last one's end
+            np.testing.assert_allclose(approach.motion.p0, up.motion.p1, atol=1e-9)
+
+
+@pytest.mark.parametrize("retreat, source, expected", [
+    ("auto", "camera", True), ("auto", "geometric", False),
+    ("up", "camera", False), ("up", "geometric", False),
+    ("to_start", "camera", True), ("to_start", "geometric", True),
+])
+def test_cell_params_retreat_to_start(retreat: str, source: str, expected: bool) -> None:
+    from arms_cell.config import load_cell_params
+
+    params = load_cell_params(assignments=[f"supervisor.retreat={retreat}", f"vision.source={source}"])
+    assert params.supervisor.retreat == retreat and params.vision.source == source
+    assert params.retreat_to_start is expected
+
+
+def test_cell_params_retreat_defaults_to_auto() -> None:
+    from arms_cell.config import CellParams
+
+    assert CellParams().supervisor.retreat == "auto"
+    assert CellParams().retreat_to_start is (CellParams().vision.source == "camera")

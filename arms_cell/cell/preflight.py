@@ -112,6 +112,12 @@ def _check_camera_arm(params: CellParams, models: dict[str, ArmModel], source: s
         view, aim = camera_view(control, x, float(geometry.surface_y_at(x, geometry.top)))
         q = camera.inverse_kinematics(view, aim, q_rest, q_rest)
         miss = float(np.linalg.norm(camera.tool_pose(q)[1] - aim))
+        beyond = np.flatnonzero((q < camera.limits.lower) | (q > camera.limits.upper))
+        if beyond.size:
+            raise ConfigError("camera_arm.base_position", list(params.camera_arm.base_position),
+                              f"a base from which the camera reaches its aim {np.round(aim, 3).tolist()} m within "
+                              f"the joint limits (joints {(beyond + 1).tolist()} at "
+                              f"{np.round(np.degrees(q[beyond]), 1).tolist()} deg)", source)
         if miss > IK_TOLERANCE:
             raise ConfigError("camera_arm.base_position", list(params.camera_arm.base_position),
                               f"a base from which the camera reaches its aim {np.round(aim, 3).tolist()} m "

@@ -127,14 +127,18 @@ IMAGE_DTYPES = {encoding: (dtype, channels) for (dtype, channels), encoding in I
 
 
 def image(stamp: Time, frame: str, pixels: np.ndarray) -> Image:
-    """A colour (H, W, 3) uint8 (rgb8) or depth (H, W) float32 (32FC1, m) image, rows top to bottom."""
-    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
-    encoding = IMAGE_ENCODINGS[(pixels.dtype, channels)]
+    """A colour (H, W, 3) uint8 (rgb8) or depth (H, W) float32 (32FC1, m) image, rows top to
+    bottom, little-endian. Raises ValueError for any other array."""
+    channels = 1 if pixels.ndim == 2 else pixels.shape[-1]
+    dtype = np.dtype(pixels.dtype.name)  # native byte order
+    encoding = IMAGE_ENCODINGS.get((dtype, channels)) if pixels.ndim in (2, 3) else None
+    if encoding is None:
+        raise ValueError(f"image of shape {pixels.shape} and dtype {pixels.dtype}: expected (H, W, 3) uint8 (rgb8) "
+                         "or (H, W) float32 (32FC1)")
     height, width = pixels.shape[:2]
-    data = np.ascontiguousarray(pixels)
-    return Image(header=header(stamp, frame), height=height, width=width, encoding=encoding,
-                 is_bigendian=int(data.dtype.byteorder == ">"), step=width * channels * data.dtype.itemsize,
-                 data=array("B", data.tobytes()))
+    data = np.ascontiguousarray(pixels, dtype=dtype.newbyteorder("<"))
+    return Image(header=header(stamp, frame), height=height, width=width, encoding=encoding, is_bigendian=0,
+                 step=width * channels * dtype.itemsize, data=array("B", data.tobytes()))
 
 
 def pixels_of_image(msg: Image) -> np.ndarray:

@@ -29,8 +29,9 @@ from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable
 RATIO_TOLERANCE = 0.06
 #: Darkest red channel (of 255) of a membrane pixel.
 MIN_RED = 48
-#: Points above the ceiling by more than this (m) are left out.
-CEILING_TOLERANCE = 0.003
+#: Points above the ceiling by more than this (m) are left out: less than half the 2 cm between the
+#: passages' levels, more than the rise of the pulled muscle's side of a level's band (3-4 mm).
+CEILING_TOLERANCE = 0.008
 #: A bin's top: the MIN_BIN_PIXELS-th highest of its points; kept: those within TOP_BAND (m) below it.
 TOP_BAND = 0.004
 #: Fewest membrane pixels a bin needs to give a point (fewer: stray pixels, no point).
