@@ -28,7 +28,7 @@ from pathlib import Path
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
-from arms_cell.launch import NODES
+from arms_cell.launch import cell_nodes
 from arms_cell.nodes.base import ACTIVITIES, COUNTERS_TAG
 
 
@@ -48,6 +48,9 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
              "pulling law": (cell.pulling, "command"), "supervisor": (cell.supervisor, "update"),
              "camera": (cell.camera, "capture_links"), "true valley": (cell.scene, "valley_reading"),
              "figures": (cell.figures, "add")}
+    if cell.camera_arm is not None:  # vision.source camera
+        parts |= {"camera arm law": (cell.camera_arm, "command"), "rendering": (cell.scene, "render_camera"),
+                  "image line": (cell.camera, "capture_image")}
     for name, (owner, method) in parts.items():
         spent[name] = 0.0
 
@@ -62,11 +65,11 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
     return spent
 
 
-def breakdown(run: Path, periods: int) -> list[str]:
+def breakdown(run: Path, periods: int, nodes: list[str]) -> list[str]:
     """One line per node: ms per control period of each activity, busy, CPU, wake-ups and messages."""
     lines = [f"{'node':<20}" + "".join(f"{a:>9}" for a in ACTIVITIES) + f"{'busy':>9}{'cpu':>9}{'wakes':>7}{'msgs':>6}"]
     total = cpu = 0.0
-    for node in NODES:
+    for node in nodes:
         counters = loop_counters(run / "logs" / f"{node}.log")
         if counters is None:
             lines.append(f"{node:<20} (no counters in its log)")
@@ -126,7 +129,7 @@ def main() -> None:
               f"real time while stepping (the viewer topics cost "
               f"{1 - stepping / unseen['stepping_real_time_factor']:.0%} of it)")
         print(f"graph: {1 / stepping:.3f} ms of wall time per 1 ms period; each node's lean loop (ms per period):")
-        print("\n".join(breakdown(run, periods)))
+        print("\n".join(breakdown(run, periods, cell_nodes(cell.params))))
 
 
 if __name__ == "__main__":

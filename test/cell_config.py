@@ -16,3 +16,11 @@ def overlay(directory: Path, values: dict[str, Any]) -> Path:
     """directory/cell.yaml: a parameter file giving only ``values`` (flat names); the rest keeps
     the defaults."""
     return write_parameter_file(directory / "cell.yaml", values)
+
+#: Summary keys that depend on the runner or the machine (wall time, the layers given), not on the cell.
+RUNNER_KEYS = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
+
+
+def cell_result(summary: dict[str, Any]) -> dict[str, Any]:
+    """A summary without its runner's own keys: what both runners must give to the last digit."""
+    return {key: value for key, value in summary.items() if key not in RUNNER_KEYS}

@@ -21,7 +21,7 @@ from arms_cell.config import load_cell_params
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.camera import PinholeCamera
-from cell_config import QUICK_MOVES, overlay
+from cell_config import QUICK_MOVES, cell_result, overlay
 
 pytestmark = pytest.mark.integration
 
@@ -54,8 +54,7 @@ def test_graph_and_in_process_runner_agree_to_the_last_digit_with_the_camera(cam
     out, config, _ = camera_run
     graph = json.loads((out / "summary.json").read_text())
     alone = json.loads(json.dumps(InProcessCell(load_cell_params([config], experiment=2)).run()))
-    own = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
-    assert {k: v for k, v in graph.items() if k not in own} == {k: v for k, v in alone.items() if k not in own}
+    assert cell_result(graph) == cell_result(alone)
 
 
 def test_the_bag_holds_every_image_with_its_intrinsics_and_its_line(camera_run) -> None:

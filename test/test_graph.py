@@ -23,7 +23,7 @@ from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.cell.timing import SUPERVISOR_DELAY
-from cell_config import QUICK_MOVES, overlay
+from cell_config import QUICK_MOVES, cell_result, overlay
 
 # Every test runs the launcher: six processes over DDS.
 pytestmark = pytest.mark.integration
@@ -96,8 +96,7 @@ def test_graph_and_in_process_runner_agree_to_the_last_digit(graph_run) -> None:
     out, config, _ = graph_run
     graph = json.loads((out / "summary.json").read_text())
     alone = json.loads(json.dumps(InProcessCell(load_cell_params([config], experiment=2)).run()))
-    own = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
-    assert {k: v for k, v in graph.items() if k not in own} == {k: v for k, v in alone.items() if k not in own}
+    assert cell_result(graph) == cell_result(alone)
 
 
 def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:
