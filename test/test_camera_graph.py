@@ -98,3 +98,20 @@ def test_the_camera_arm_is_described_and_framed(camera_run) -> None:
     assert "camera_arm/link_0" in {t.child_frame_id for t in static.transforms}
     moving = next(read_bag(bag, topics.TF.name)).message
     assert OPTICAL_FRAME in {t.child_frame_id for t in moving.transforms}
+
+
+def test_the_report_draws_the_camera_frame_with_its_line(camera_run, tmp_path) -> None:
+    """The report's camera figure, from the bag alone: the recorded frame of the middle of the
+    cut, its line projected back into it with the recorded camera pose."""
+    from arms_cell.report.camera_frames import camera_frames
+    from arms_cell.report.cli import main as report_main
+    from arms_cell.report.data import load_run
+
+    out, _, _ = camera_run
+    assert report_main([str(out / "bag"), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "camera_frames_1.png").stat().st_size > 0
+    assert "camera_frames_1.png" in (tmp_path / "report.md").read_text()
+    ((number, rgb, pixels, line),) = camera_frames(load_run(out / "bag"))
+    assert number == 1 and rgb.shape == (240, 320, 3) and len(line) >= 5
+    inside = (pixels[:, 0] >= 0) & (pixels[:, 0] < 320) & (pixels[:, 1] >= 0) & (pixels[:, 1] < 240)
+    assert inside.all()
