@@ -16,13 +16,14 @@ from arms_cell.interfaces import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 RVIZ, FOXGLOVE = ROOT / "rviz" / "cell.rviz", ROOT / "foxglove" / "cell.json"
-DESCRIPTIONS = [topics.CUTTING_DESCRIPTION.name, topics.PULLING_DESCRIPTION.name]
+DESCRIPTIONS = [topics.CUTTING_DESCRIPTION.name, topics.PULLING_DESCRIPTION.name, topics.CAMERA_DESCRIPTION.name]
 #: The message type each RViz display class shows.
 RVIZ_TYPES = {
     "rviz_default_plugins/RobotModel": "std_msgs/msg/String",
     "rviz_default_plugins/MarkerArray": "visualization_msgs/msg/MarkerArray",
     "rviz_default_plugins/Marker": "visualization_msgs/msg/Marker",
     "rviz_default_plugins/Path": "nav_msgs/msg/Path",
+    "rviz_default_plugins/Image": "sensor_msgs/msg/Image",
 }
 
 
@@ -62,6 +63,7 @@ def test_rviz_shows_the_cell_in_the_world_frame(rviz: dict[str, Any]) -> None:
     assert {topic_of(d) for d in displays(rviz, "Marker")} == {topics.GUIDE_LINE_MARKER.name,
                                                                topics.DESIRED_PATH_MARKER.name}
     assert [topic_of(d) for d in displays(rviz, "Path")] == [topics.GUIDE_LINE.name]
+    assert [topic_of(d) for d in displays(rviz, "Image")] == [topics.COLOR_IMAGE.name]  # with vision.source camera
 
 
 def test_rviz_names_only_the_cells_topics_with_their_types(rviz: dict[str, Any]) -> None:
@@ -93,6 +95,11 @@ def test_foxglove_3d_panel_shows_the_cell(foxglove: dict[str, Any]) -> None:
             topics.DESIRED_PATH_MARKER.name, topics.GUIDE_LINE.name} <= shown
     for name in [*scene["topics"], *(u["topic"] for u in urdfs)]:
         type_of(name)
+
+
+def test_foxglove_shows_the_eye_in_hand_cameras_image(foxglove: dict[str, Any]) -> None:
+    (image,) = [c for panel, c in foxglove["configById"].items() if panel.startswith("Image!")]
+    assert type_of(image["imageMode"]["imageTopic"]) == "sensor_msgs/msg/Image"
 
 
 def test_foxglove_plots_read_fields_the_messages_have(foxglove: dict[str, Any]) -> None:
