@@ -157,14 +157,17 @@ def camera_frame_figure(run: Run, path: Path) -> Path | None:
     frames = camera_frames(run)
     if not frames:
         return None
-    fig, axes = _figure(1, len(frames), 2.6)
-    for ax, (number, rgb, pixels, _) in zip(axes[0], frames):
+    columns = min(3, len(frames))
+    rows = -(-len(frames) // columns)
+    fig, axes = _figure(rows, columns, 2.9 * rows)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    for ax, (number, rgb, pixels, _) in zip(axes.flat, frames):
         ax.imshow(rgb)
         if pixels is not None:
-            ax.plot(pixels[:, 0], pixels[:, 1], "-", color="tab:blue", linewidth=1.0, label="guide line extracted")
+            ax.plot(pixels[:, 0], pixels[:, 1], "-", color="cyan", linewidth=1.5, label="guide line extracted")
+            ax.legend(loc="lower right", fontsize="small")
         ax.set_title(f"passage {number}" + ("" if pixels is not None else " (no line seen)"))
-        ax.set_axis_off()
-    axes[0][0].legend(loc="lower left", fontsize="small")
     return _save(fig, path)
 
 
