@@ -11,7 +11,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable
 from arms_cell.interfaces.appearance import APONEUROSIS_RGBA, MUSCLE_RGBA
-from arms_cell.vision.image_line import aponeurosis_mask, guide_line_from_image
+from arms_cell.vision.image_line import MIN_BIN_WIDTH, aponeurosis_mask, guide_line_from_image
 from arms_cell.model.camera import PinholeCamera
 from rendering import render
 
@@ -19,6 +19,12 @@ CAMERA = PinholeCamera(width=320, height=240, fov_y=60.0, near=0.05, far=2.0)
 TABLE_RGBA = (0.8, 0.8, 0.8, 1.0)
 ORANGE_RGBA = (1.0, 0.5, 0.0, 1.0)  # the arms' URDF material lwr_orange
 SAMPLING = GuideLineSampling(samples=40, min_points=5)
+
+
+def bins_over(line: np.ndarray) -> int:
+    """The x bins the extraction uses over the line's span: the sampling's, at most one per MIN_BIN_WIDTH."""
+    return min(SAMPLING.samples, int((line[-1, 0] - line[0, 0]) / MIN_BIN_WIDTH) + 1)
+
 
 # The valley: the upper membrane along y = Y0 + C (x - X0)² at z = Z_TOP for x ≤ X_CUT (its
 # links beyond X_CUT are cut), a deeper one along the same curve shifted by DEEP_SHIFT in y at
@@ -91,7 +97,7 @@ def bin_width(line: np.ndarray) -> float:
 
 def test_line_is_the_top_of_the_membrane(valley: tuple[np.ndarray, np.ndarray]) -> None:
     line = guide_line_from_image(*valley, CAMERA, ROTATION, POSITION, SAMPLING)
-    assert line.shape[1] == 3 and len(line) >= 35
+    assert line.shape[1] == 3 and len(line) >= 0.9 * bins_over(line)
     assert np.all(np.diff(line[:, 0]) > 0)
     assert line[0, 0] >= X_MIN - 0.002 and line[-1, 0] <= X_MAX + 0.002
     clear = np.abs(line[:, 0] - X_CUT) > bin_width(line)  # away from where the upper links end
@@ -106,7 +112,7 @@ def test_line_is_the_top_of_the_membrane(valley: tuple[np.ndarray, np.ndarray]) 
 
 def test_ceiling_below_the_upper_membrane_reads_the_deeper_one(valley: tuple[np.ndarray, np.ndarray]) -> None:
     line = guide_line_from_image(*valley, CAMERA, ROTATION, POSITION, SAMPLING, ceiling=Z_DEEP + 0.005)
-    assert len(line) >= 35 and np.all(np.diff(line[:, 0]) > 0)
+    assert len(line) >= 0.9 * bins_over(line) and np.all(np.diff(line[:, 0]) > 0)
     y_error = line[:, 1] - curve(line[:, 0]) - DEEP_SHIFT
     assert np.max(np.abs(y_error)) < 1.5e-3 and np.sqrt(np.mean(y_error**2)) < 0.7e-3
     np.testing.assert_allclose(line[:, 2], Z_DEEP, atol=1e-4)
@@ -146,3 +152,16 @@ def test_no_membrane_pixels_on_table_arm_muscles_or_background(client: BulletCli
         guide_line_from_image(rgb, CAMERA.metric_depth(depth_buffer), CAMERA, ROTATION, POSITION + [0.0, 0.0, 0.2],
                               SAMPLING)
     assert (raised.value.found, raised.value.needed) == (0, SAMPLING.min_points)
+
+
+def test_a_short_stretch_of_membrane_still_gives_a_line_of_wider_bins(valley) -> None:
+    """Only 3 cm of the band seen (the rest hidden, as under the cutting arm's wrist at a
+    passage's end): 40 samples over it would be bins of under a pixel with fewer than
+    MIN_BIN_PIXELS each; bins of MIN_BIN_WIDTH still give the line there."""
+    rgb, depth = valley[0].copy(), valley[1]
+    world_x = POSITION[0] + (np.arange(CAMERA.width) - CAMERA.cx) * (POSITION[2] - Z_TOP) / CAMERA.fx
+    rgb[:, np.abs(world_x) > 0.015] = (128, 128, 128)  # grey: not membrane
+    line = guide_line_from_image(rgb, depth, CAMERA, ROTATION, POSITION, SAMPLING)
+    assert SAMPLING.min_points <= len(line) <= int(0.03 / MIN_BIN_WIDTH) + 1
+    assert line[-1, 0] - line[0, 0] < 0.031
+    np.testing.assert_allclose(line[:, 1], curve(line[:, 0]), atol=1e-3)  # the upper band's curve

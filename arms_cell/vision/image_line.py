@@ -36,6 +36,10 @@ CEILING_TOLERANCE = 0.008
 TOP_BAND = 0.004
 #: Fewest membrane pixels a bin needs to give a point (fewer: stray pixels, no point).
 MIN_BIN_PIXELS = 4
+#: Narrowest x bin (m, about three pixels at the camera's distance): where only a short stretch of
+#: the membrane is seen (the end of a passage, under the cutting arm's wrist), the sampling's
+#: count of x samples over it would leave bins of a pixel, each too few pixels to give a point.
+MIN_BIN_WIDTH = 0.005
 
 
 def aponeurosis_mask(rgb: ArrayLike) -> NDArray[np.bool_]:
@@ -62,7 +66,8 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
         depth: (H, W) metric depth along the optical axis (m), NaN where nothing was hit
             (:meth:`PinholeCamera.metric_depth`).
         camera, rotation, position: the camera and the pose of its optical frame in the world.
-        sampling: the x samples; a bin of x centred on each (boundaries half-way between samples).
+        sampling: the x samples (fewer where the membrane seen spans less than MIN_BIN_WIDTH per
+            sample); a bin of x centred on each (boundaries half-way between samples).
         ceiling: the passage's depth z (m): points higher than ceiling + CEILING_TOLERANCE are
             left out, so the line is the top of the membrane no higher than it.
 
@@ -86,7 +91,11 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
     if len(points) < MIN_BIN_PIXELS:
         raise GuideLineUnavailable(0, sampling.min_points,
                                    f"{len(points)} aponeurosis pixels {where}: no guide-line point")
-    x_samples = sampling.x_samples(points[:, 0].min(), points[:, 0].max())
+    x_lo, x_hi = points[:, 0].min(), points[:, 0].max()
+    x_samples = sampling.x_samples(x_lo, x_hi)
+    widest = max(sampling.min_points, int((x_hi - x_lo) / MIN_BIN_WIDTH) + 1)
+    if len(x_samples) > widest:  # a short stretch seen: fewer, wider bins, each still a few pixels
+        x_samples = np.linspace(x_lo, x_hi, widest)
     bins = np.searchsorted((x_samples[1:] + x_samples[:-1]) / 2.0, points[:, 0], side="right")
     order = np.lexsort((points[:, 2], bins))  # by bin, then by increasing z
     bins, points = bins[order], points[order]
