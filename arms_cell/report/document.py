@@ -10,7 +10,7 @@ from typing import Any
 from arms_cell.interfaces import topics
 from arms_cell.report.data import Run
 from arms_cell.report.figures import camera_frame_figure, force_position_figure, links_cut_figure, passage_figure
-from arms_cell.report.scenes import CAMERA, INSTANTS, MEAT_MARKERS, write_pictures
+from arms_cell.report.scenes import CAMERA, INSTANTS, MEAT_MARKERS, SIDE_CAMERA, write_pictures
 
 REPORT_FILE = "report.md"
 MISSING = "-"
@@ -125,7 +125,7 @@ def scene_section(runs: list[Run], out: Path) -> list[str]:
     an end column per run."""
     cells: dict[tuple[int, int, str], str] = {}
     for column, run in enumerate(runs, 1):
-        for snapshot, path in write_pictures(run.scenes.snapshots, out, column):
+        for snapshot, path in write_pictures(run.scenes, out, column):
             lacks = f" (not in the bag near then: {', '.join(snapshot.missing)})" if snapshot.missing else ""
             alt = f"{run.label}, passage {snapshot.passage}, {snapshot.instant} of the cut"
             cells[column, snapshot.passage, snapshot.instant] = (f"![{alt}]({path.name})<br>"
@@ -133,7 +133,9 @@ def scene_section(runs: list[Run], out: Path) -> list[str]:
     if not cells:
         return ["Not drawn: no passage is known (see Problems met)."]
     text = [f"Rendered from the bag alone with PyBullet's software renderer ({CAMERA.width} x {CAMERA.height} px, "
-            "a fixed camera beyond the end of the cut, just above the meat, looking back along the valley), at the first and last period of each "
+            "a fixed camera beyond the end of the cut, just above the meat, looking back along the valley; for a run "
+            "with the eye-in-hand camera, whose arm stands there, from beside it on muscle B's side, higher: "
+            f"eye {list(SIDE_CAMERA.eye)} m), at the first and last period of each "
             "passage's cutting phase: the arms at the joint positions recorded then, the meat from the muscles' "
             f"surfaces on {MEAT_MARKERS}, the aponeurosis links from {topics.LINK_MARKERS.name} (green intact, "
             "red cut) and the table. The arms' models:", ""]

@@ -21,19 +21,22 @@ import numpy as np
 from matplotlib.image import imsave
 
 from arms_cell.bag import read_bag
-from arms_cell.config.cell import ARM_NAMES, CellParams
+from arms_cell.config.cell import CAMERA_ARM, CellParams
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import NS_PER_S
 from arms_cell.report.scene_render import ArmPose, Box, Camera, Mesh, SceneView, render, tube_triangles
 from arms_cell.resources import resolve_data_file
 
 MEAT_MARKERS = topics.MEAT_MARKERS.name
-DESCRIPTIONS = {"cutting_arm": topics.CUTTING_DESCRIPTION.name, "pulling_arm": topics.PULLING_DESCRIPTION.name}
-JOINT_STATES = {"cutting_arm": topics.CUTTING_JOINTS.name, "pulling_arm": topics.PULLING_JOINTS.name}
+DESCRIPTIONS = {arm: topic.name for arm, topic in topics.ARM_DESCRIPTIONS.items()}
+JOINT_STATES = {arm: topic.name for arm, topic in topics.ARM_JOINTS.items()}
 
 #: The report's fixed view of the cell: from beyond the end of the cut (+x), a little above the
 #: meat, looking back along the valley, so that the gap, the cut links and the knife in it show.
 CAMERA = Camera(eye=(1.05, 0.25, 0.55), target=(0.33, 0.21, 0.30), fov=30.0, width=800, height=600)
+#: With the eye-in-hand camera's arm standing beyond the end of the cut (vision.source camera),
+#: the view is from beside it, on muscle B's side, higher, looking back along the valley.
+SIDE_CAMERA = Camera(eye=(1.15, 0.55, 0.75), target=(0.33, 0.21, 0.30), fov=30.0, width=800, height=600)
 TABLE_RGBA = (0.8, 0.8, 0.8, 1.0)  # as the sim draws it
 LINK_RADIUS = 0.0015  # m, half-width of a link drawn from a LINE_LIST (about a pixel at CAMERA)
 LINE_LIST, TRIANGLE_LIST = 5, 11  # visualization_msgs/msg/Marker types drawn
@@ -61,17 +64,18 @@ class Scenes:
     snapshots: list[Snapshot] = field(default_factory=list)
     arm_sources: dict[str, str] = field(default_factory=dict)
     not_shown: list[str] = field(default_factory=list)
+    camera: Camera = CAMERA  # the view the pictures are rendered from
 
 
 def load_scenes(bag: Path, params: CellParams, instants: Iterable[tuple[int, str, float]],
                 counts: dict[str, int]) -> Scenes:
     """The snapshots at each (passage, instant, t s) of a bag whose topics have ``counts`` messages."""
     present = {name for name, count in counts.items() if count > 0}
-    scenes = Scenes()
+    scenes = Scenes(camera=SIDE_CAMERA if CAMERA_ARM in params.arm_names else CAMERA)
     urdfs = _urdfs(bag, params, present, scenes)
     drawn = {arm: JOINT_STATES[arm] for arm in urdfs if JOINT_STATES[arm] in present}
     for name, what in ((MEAT_MARKERS, "meat"), (topics.LINK_MARKERS.name, "links"),
-                       *((JOINT_STATES[arm], arm) for arm in ARM_NAMES)):
+                       *((JOINT_STATES[arm], arm) for arm in params.arm_names)):
         if name not in present:
             older = " (the bag is older than the meat markers)" if name == MEAT_MARKERS else ""
             scenes.not_shown.append(f"no message on {name}{older}: the scene pictures show no {what}")
@@ -114,13 +118,13 @@ def marker_meshes(markers: Iterable[Any]) -> list[Mesh]:
     return meshes
 
 
-def write_pictures(snapshots: list[Snapshot], out: Path, run_column: int) -> list[tuple[Snapshot, Path]]:
-    """Render each snapshot with :data:`CAMERA` into ``out/scene_<run_column>_passage_<k>_<instant>.png``."""
+def write_pictures(scenes: Scenes, out: Path, run_column: int) -> list[tuple[Snapshot, Path]]:
+    """Render each snapshot from ``scenes.camera`` into ``out/scene_<run_column>_passage_<k>_<instant>.png``."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    for snapshot in snapshots:
+    for snapshot in scenes.snapshots:
         path = out / f"scene_{run_column}_passage_{snapshot.passage}_{snapshot.instant}.png"
-        imsave(path, render(snapshot.view, CAMERA))
+        imsave(path, render(snapshot.view, scenes.camera))
         written.append((snapshot, path))
     return written
 
@@ -129,12 +133,12 @@ def _urdfs(bag: Path, params: CellParams, present: set[str], scenes: Scenes) -> 
     """Each arm's URDF text: the bag's robot_description, else the package's file the
     parameters name; where it came from goes to ``scenes``."""
     urdfs = {}
-    described = [DESCRIPTIONS[arm] for arm in ARM_NAMES if DESCRIPTIONS[arm] in present]
+    described = [DESCRIPTIONS[arm] for arm in params.arm_names if DESCRIPTIONS[arm] in present]
     if described:
         for message in read_bag(bag, described, allow_truncated=True):
-            urdfs.setdefault(next(arm for arm in ARM_NAMES if DESCRIPTIONS[arm] == message.topic),
+            urdfs.setdefault(next(arm for arm in params.arm_names if DESCRIPTIONS[arm] == message.topic),
                              message.message.data)
-    for arm in ARM_NAMES:
+    for arm in params.arm_names:
         if arm in urdfs:
             scenes.arm_sources[arm] = f"the bag's {DESCRIPTIONS[arm]}"
             continue
