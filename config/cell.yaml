@@ -65,7 +65,7 @@
     lockstep:
       # wall-clock wait for a command before the safe stop, s (number in [0.05, 600])
       timeout: 10.0
-      # nodes that must be up before the first state is published (list of string)
+      # nodes that must be up before the first state is published (the launcher adds the recorder, and camera_controller with vision.source camera) (list of string)
       wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]
       # wall-clock pause after discovery before the first state, s (number in [0, 60])
       start_grace: 1.0

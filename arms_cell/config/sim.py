@@ -32,7 +32,9 @@ class LockstepParams(ParamGroup):
 
     timeout: float = param(10.0, "wall-clock wait for a command before the safe stop, s", 0.05, 600.0)
     wait_for_nodes: tuple[str, ...] = param(list(LOCKSTEP_NODES),
-                                            "nodes that must be up before the first state is published")
+                                            "nodes that must be up before the first state is published (the "
+                                            "launcher adds the recorder, and camera_controller with vision.source "
+                                            "camera)")
     start_grace: float = param(1.0, "wall-clock pause after discovery before the first state, s", 0.0, 60.0)
     hold_damping: float = param(20.0, "rate at which the safe stop brakes every joint (q_ddot = -rate q_dot), 1/s",
                                 0.0, 500.0)

@@ -120,7 +120,7 @@ class SimNode(DrainingNode):
     def try_start(self) -> None:
         """Start once every wanted node is up and every subscriber the graph knows of each
         topic this node publishes is matched (nothing published at t = 0 is lost)."""
-        wanted = set(self.params.lockstep.wait_for_nodes) | {COMMAND_SOURCES[arm] for arm in self.arm_names}
+        wanted = set(self.params.lockstep.wait_for_nodes)
         if not wanted <= set(self.get_node_names()) or not self.all_matched():
             self.discovered_at = None
             return
