@@ -22,7 +22,6 @@ from bench_graph import run_graph
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
-from arms_cell.sim.scene import Scene
 
 CAMERA = ["vision.source=camera"]
 

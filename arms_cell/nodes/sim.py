@@ -30,7 +30,6 @@ from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
 from arms_cell.interfaces.stamps import step_of_stamp
-from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
@@ -62,7 +61,7 @@ class SimNode(DrainingNode):
         self.truth_pub = pub(topics.GROUND_TRUTH)
         self.events_pub = pub(topics.SIM_EVENTS)
         self.nodes_pub = pub(topics.LINK_NODES)
-        self.camera = PinholeCamera.from_params(self.params.camera) if self.scene.view is not None else None
+        self.camera = self.scene.view.camera if self.scene.view is not None else None  # the renderer's pinhole
         if self.camera is not None:
             self.image_pubs = [pub(topics.COLOR_IMAGE), pub(topics.DEPTH_IMAGE), pub(topics.CAMERA_INFO)]
             self.optical_frame = f"camera_arm/{self.scene.models['camera_arm'].tool_frame}"

@@ -9,7 +9,6 @@ optical frame's pose from the camera arm's recorded joint positions of the same 
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
