@@ -197,10 +197,7 @@ def test_data_shorter_than_the_size_is_refused() -> None:
         convert.pixels_of_image(msg)
 
 
-# convert.image looks the (dtype, channels) up in IMAGE_ENCODINGS unguarded, so an unsupported
-# array raises a bare KeyError such as (dtype('uint8'), 4) rather than a ValueError naming what
-# is supported (pixels_of_image does that). A big-endian float32 array is refused the same way,
-# though image() writes is_bigendian from the dtype. Strict: passes once image() says why.
+# An array the camera does not produce is refused with a ValueError naming what is supported.
 @pytest.mark.parametrize("pixels", [np.zeros((4, 6), dtype=np.uint16), np.zeros((4, 6, 3), dtype=np.float32),
                                     np.zeros((4, 6, 4), dtype=np.uint8), np.zeros(6, dtype=np.float32)],
                          ids=["mono16", "float-rgb", "rgba8", "one-dimensional"])

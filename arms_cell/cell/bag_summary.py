@@ -19,6 +19,7 @@ from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, Ste
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.arrays import points_of_cloud, points_of_path
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
@@ -95,9 +96,8 @@ def camera_line_figures(bag: Path, params: CellParams, end: int) -> CameraLineFi
         decision = initial if source < 0 else ticks.get(source)
         if decision is None:
             continue
-        seen = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in lines[step].poses])
-        truth_nodes = np.frombuffer(bytes(nodes[step].data), dtype="<f8").reshape(-1, 3)
-        figures.add(decision.passage, seen if len(seen) else None, camera.true_line(truth_nodes, decision.viewing_depth))
+        figures.add(decision.passage, points_of_path(lines[step]),
+                    camera.true_line(points_of_cloud(nodes[step]), decision.viewing_depth))
     return figures
 
 

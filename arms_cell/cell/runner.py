@@ -110,8 +110,8 @@ class InProcessCell:
         if self.camera_arm is None:
             return self.camera.capture_links(t, nodes, ceiling)
         rgb, depth = scene.render_camera()
-        rotation, position = scene.models["camera_arm"].tool_pose(scene.reading("camera_arm").q)
-        line = self.camera.capture_image(t, rgb, depth, rotation, position, ceiling)
+        eye = scene.reading(CAMERA_ARM)  # its tool pose is the forward kinematics of its joints
+        line = self.camera.capture_image(t, rgb, depth, eye.tool_rotation, eye.tool_position, ceiling)
         self.line_figures.add(decision.passage, line, self.camera.true_line(nodes, ceiling))
         return line
 

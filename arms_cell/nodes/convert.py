@@ -1,4 +1,7 @@
-"""Messages <-> numpy arrays, exact in float64 (the graph must reproduce the in-process run)."""
+"""Messages <-> numpy arrays, exact in float64 (the graph must reproduce the in-process run).
+
+Reading a message's arrays (paths, clouds, images) is :mod:`arms_cell.interfaces.arrays`'s, shared
+with the readers of bags; it is re-exported here for the nodes."""
 
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimensi
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
+from arms_cell.interfaces.arrays import IMAGE_ENCODINGS, pixels_of_image, points_of_cloud, points_of_path  # noqa: F401
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import FrameTransform
@@ -98,13 +102,6 @@ def path(stamp: Time, points: np.ndarray | None) -> Path:
     return msg
 
 
-def points_of_path(msg: Path) -> np.ndarray | None:
-    """(M, 3) points of a path; None for an empty one."""
-    if not msg.poses:
-        return None
-    return np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
-
-
 _XYZ64 = [PointField(name=n, offset=8 * i, datatype=PointField.FLOAT64, count=1) for i, n in enumerate("xyz")]
 
 
@@ -113,17 +110,6 @@ def point_cloud(stamp: Time, points: np.ndarray) -> PointCloud2:
     data = np.ascontiguousarray(points, dtype="<f8")
     return PointCloud2(header=header(stamp), height=1, width=data.shape[0], fields=_XYZ64, is_bigendian=False,
                        point_step=24, row_step=24 * data.shape[0], data=data.tobytes(), is_dense=True)
-
-
-def points_of_cloud(msg: PointCloud2) -> np.ndarray:
-    if [f.name for f in msg.fields] != ["x", "y", "z"] or msg.point_step != 24:
-        raise ValueError(f"expected a float64 x, y, z cloud, got fields {[f.name for f in msg.fields]}")
-    return np.frombuffer(bytes(msg.data), dtype="<f8").reshape(-1, 3).copy()
-
-
-#: sensor_msgs/Image encodings of the camera's images, by numpy dtype and channel count.
-IMAGE_ENCODINGS = {(np.dtype(np.uint8), 3): "rgb8", (np.dtype(np.float32), 1): "32FC1"}
-IMAGE_DTYPES = {encoding: (dtype, channels) for (dtype, channels), encoding in IMAGE_ENCODINGS.items()}
 
 
 def image(stamp: Time, frame: str, pixels: np.ndarray) -> Image:
@@ -139,21 +125,6 @@ def image(stamp: Time, frame: str, pixels: np.ndarray) -> Image:
     data = np.ascontiguousarray(pixels, dtype=dtype.newbyteorder("<"))
     return Image(header=header(stamp, frame), height=height, width=width, encoding=encoding, is_bigendian=0,
                  step=width * channels * dtype.itemsize, data=array("B", data.tobytes()))
-
-
-def pixels_of_image(msg: Image) -> np.ndarray:
-    """The pixels of an rgb8 or 32FC1 image: (H, W, 3) uint8 or (H, W) float32.
-
-    Raises ValueError on another encoding or a size that does not match."""
-    if msg.encoding not in IMAGE_DTYPES:
-        raise ValueError(f"image encoding {msg.encoding!r}: expected one of {sorted(IMAGE_DTYPES)}")
-    dtype, channels = IMAGE_DTYPES[msg.encoding]
-    if msg.step != msg.width * channels * dtype.itemsize or len(msg.data) != msg.step * msg.height:
-        raise ValueError(f"image of {len(msg.data)} bytes for {msg.width} x {msg.height} {msg.encoding}, "
-                         f"step {msg.step}")
-    pixels = np.frombuffer(msg.data, dtype=dtype.newbyteorder(">" if msg.is_bigendian else "<"))
-    shape = (msg.height, msg.width) if channels == 1 else (msg.height, msg.width, channels)
-    return pixels.astype(dtype, copy=False).reshape(shape)
 
 
 def camera_info(stamp: Time, frame: str, camera: PinholeCamera) -> CameraInfo:

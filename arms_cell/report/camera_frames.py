@@ -15,6 +15,7 @@ import numpy as np
 
 from arms_cell.bag import read_bag
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.arrays import pixels_of_image, points_of_path
 from arms_cell.interfaces.stamps import NS_PER_S
 from arms_cell.model.arms import load_arm
 from arms_cell.model.camera import PinholeCamera
@@ -46,11 +47,10 @@ def camera_frames(run: Run) -> list[tuple[int, np.ndarray, np.ndarray | None, np
         if not stamps:
             continue
         stamp = min(stamps, key=lambda s: abs(s - middle))
-        image = found[topics.COLOR_IMAGE.name][stamp]
-        rgb = np.frombuffer(bytes(image.data), dtype=np.uint8).reshape(image.height, image.width, 3)
-        poses = [pose.pose for pose in found[topics.GUIDE_LINE.name][stamp].poses]
-        line = np.array([[p.position.x, p.position.y, p.position.z] for p in poses]).reshape(-1, 3)
+        rgb = pixels_of_image(found[topics.COLOR_IMAGE.name][stamp])
+        line = points_of_path(found[topics.GUIDE_LINE.name][stamp])
         rotation, position = arm.tool_pose(np.array(found[topics.CAMERA_JOINTS.name][stamp].position))
-        pixels = camera.project(line, rotation, position)[0] if len(line) else None
+        pixels = None if line is None else camera.project(line, rotation, position)[0]
+        line = np.empty((0, 3)) if line is None else line
         frames.append((passage.number, rgb, pixels, line))
     return frames
