@@ -288,10 +288,12 @@
         # tool-object coupling damping (total), N s/m (number in [0, 100000])
         damping: 10.0
       restraint:
-        # total stiffness of the restraint, split over the face's nodes by their share of its area, N/m (0: B is free in the plane of the table, the paper's piece; 1.25e4: the rest of the carcass as a block of B's tissue as wide as B, E A / w) (number in [0, 1e+07])
-        stiffness: 0.0
+        # total stiffness of the restraint, split over the face's nodes by their share of its area, N/m (1.25e4: the rest of the carcass as a block of B's tissue as wide as B, E A / w; 0: B is free in the plane of the table) (number in [0, 1e+07])
+        stiffness: 12500.0
         # total damping of the restraint, split as the stiffness, N s/m (beta K = 5e-4 K: the muscles' own spring damping) (number in [0, 100000])
-        damping: 0.0
+        damping: 6.25
+        # how far a tied node moves in the table's plane before its tether pulls it back (the toe of connective tissue's stress-strain curve), m (number in [0, 1])
+        slack: 0.01
         # the face of muscle B that is tied: its outer face (y = outer_y_b) or its two ends (x = x_min and x = x_max) (string one of ['outer', 'ends'])
         face: outer
       cutting:

@@ -350,9 +350,9 @@ def test_overloaded_links_break_and_are_logged_apart_from_cuts() -> None:
 # ---------------------------------------------------------------- determinism, backends, read-outs
 
 
-def _scripted_run(backend: str, face: str = "outer") -> LatticeTissue:
+def _scripted_run(backend: str, face: str = "outer", slack: float = 0.0) -> LatticeTissue:
     tissue = LatticeTissue(params(integration={"kernel": backend},
-                                  restraint={"face": face, "stiffness": 1.25e4, "damping": 6.25}))
+                                  restraint={"face": face, "stiffness": 1.25e4, "damping": 6.25, "slack": slack}))
     geometry = tissue.params.geometry
     position = np.array(tissue.params.attachment.point)
     velocity = np.array([0.0, 0.02, 0.0])
@@ -370,10 +370,10 @@ def test_runs_are_deterministic() -> None:
     assert np.array_equal(first.intact, second.intact) and first.cut_events == second.cut_events
 
 
-@pytest.mark.parametrize("face", ["outer", "ends"])
-def test_numba_and_numpy_backends_agree(face: str) -> None:
-    """Springs, links, B's restraint (on either face), grip and table."""
-    fast, reference = _scripted_run("numba", face), _scripted_run("numpy", face)
+@pytest.mark.parametrize(("face", "slack"), [("outer", 0.0), ("ends", 0.0), ("outer", 0.003)])
+def test_numba_and_numpy_backends_agree(face: str, slack: float) -> None:
+    """Springs, links, B's restraint (on either face, taut or with slack), grip and table."""
+    fast, reference = _scripted_run("numba", face, slack), _scripted_run("numpy", face, slack)
     assert fast.restraint_nodes.size > 0
     assert np.array_equal(fast.intact, reference.intact)
     assert np.allclose(fast.positions, reference.positions, rtol=0.0, atol=1e-12)
@@ -424,6 +424,7 @@ def _pull_one_node(kernel, on_table: bool, pull_up: float, pull_side: float, fri
                spring_a=none, spring_b=none, stiffness=np.zeros(0), damping=np.zeros(0), rest_length=np.zeros(0),
                active=np.zeros(0, dtype=np.bool_), tension=np.zeros(0), restraint_nodes=none,
                restraint_anchor=np.zeros((0, 3)), restraint_stiffness=np.zeros(0), restraint_damping=np.zeros(0),
+               restraint_slack=0.0,
                attach_nodes=np.zeros(1, dtype=np.int64),
                attach_offset=np.zeros((1, 3)), attach_stiffness=np.array([k]), attach_damping=np.array([0.0]),
                tool_pos=tool, tool_vel=np.zeros(3), coupled=True, on_table=np.array([on_table]), z_table=z_table,
@@ -459,9 +460,10 @@ def test_muscle_b_moves_little_under_the_pull_while_its_links_hold(pulled_intact
     assert np.all(tissue.positions[nodes[bottom], 2] == tissue.params.geometry.table_height)
 
 
-def _pulled_apart(stiffness: float, face: str = "outer", duration: float = 0.8) -> tuple[LatticeTissue, np.ndarray]:
+def _pulled_apart(stiffness: float, face: str = "outer", duration: float = 0.8,
+                  slack: float = 0.0) -> tuple[LatticeTissue, np.ndarray]:
     """Every link cut, no table friction, then the 100 N pull held for ``duration`` s; (tissue, last force)."""
-    restraint = {"stiffness": stiffness, "damping": 5e-4 * stiffness, "face": face}
+    restraint = {"stiffness": stiffness, "damping": 5e-4 * stiffness, "face": face, "slack": slack}
     tissue = LatticeTissue(params(restraint=restraint, table_friction=0.0))
     tissue._sever(np.arange(tissue.n_links))
     return tissue, pull(tissue, duration)
@@ -482,6 +484,57 @@ def test_the_restraint_holds_b_apart_from_a_by_f_over_k(face: str) -> None:
     assert moved[1] == pytest.approx(100.0 / stiffness, rel=0.02)
     assert abs(moved[0]) < 0.1 * moved[1]
     assert tissue.restraint_force()[1] == pytest.approx(-force[1], rel=0.02)
+
+
+def test_a_slack_restraint_holds_b_beyond_its_slack() -> None:
+    """With slack s the tethers take the pull once stretched past it: the tied face's nodes end
+    about s + F / K from their anchors (each tether's share of K and of F alike), and the
+    restraint balances the pull."""
+    stiffness, slack = 12500.0, 0.01
+    tissue, force = _pulled_apart(stiffness, slack=slack, duration=1.2)
+    assert force[1] == pytest.approx(100.0, abs=0.5)
+    tied = tissue.restraint_nodes
+    distance = np.linalg.norm((tissue.positions[tied] - tissue.nominal_positions[tied])[:, :2], axis=1)
+    share = tissue._restraint_stiffness / stiffness
+    assert share @ distance == pytest.approx(slack + 100.0 / stiffness, rel=0.05)
+    assert tissue.restraint_force()[1] == pytest.approx(-force[1], rel=0.02)
+
+
+def test_restraint_tethers_pull_only_when_stretched_past_their_slack() -> None:
+    """f = k (|d| − s) d / |d| − c v for |d| > s, else 0 (d = anchor − x in the table's plane)."""
+    anchor = np.zeros((3, 3))
+    x = np.array([[0.0, -0.004, 0.3], [0.003, -0.004, 0.1], [-0.006, 0.008, 0.0]])  # |d| = 4, 5, 10 mm
+    v = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 5.0], [0.0, 2.0, 0.0]])
+    k, c = np.array([100.0, 200.0, 300.0]), np.array([1.0, 2.0, 3.0])
+    force = _kernels.restraint_forces(x, v, anchor, k, c, slack=0.005)
+    assert np.array_equal(force[:2], np.zeros((2, 2)))  # within the slack (the second just at it)
+    expected = 300.0 * (0.010 - 0.005) * np.array([0.6, -0.8]) - 3.0 * np.array([0.0, 2.0])
+    assert np.allclose(force[2], expected, rtol=0.0, atol=1e-12)
+    taut = _kernels.restraint_forces(x, v, anchor, k, c, slack=0.0)  # no slack: k d − c v, the linear tie
+    assert np.allclose(taut, k[:, None] * (anchor - x)[:, :2] - c[:, None] * v[:, :2], rtol=0.0, atol=1e-12)
+
+
+def test_the_default_restraint_keeps_the_last_links_from_being_dragged_away() -> None:
+    """Why B is restrained by default (passage 5): with three links left, a free B slides along
+    the 100 N pull until those links, stretched centimetres across the gap, and the table's
+    friction balance it (about 10 cm off); with the default restraint the tethers take the
+    pull and B stays within slack + F / K of its rest, its last links nearly unloaded."""
+    default = TissueParams.default().restraint
+    assert default.stiffness > 0.0
+    shifts = {}
+    for free in (True, False):
+        tissue = LatticeTissue(params(restraint={"stiffness": 0.0, "damping": 0.0} if free else {}))
+        levels = tissue.link_grid_shape[1]
+        last = np.arange(tissue.n_links)[::levels][6:9]  # three table-level links mid-length
+        tissue._sever(np.setdiff1d(np.arange(tissue.n_links), last))
+        force = pull(tissue, 1.0)
+        assert not tissue.break_events and np.all(tissue.intact[last])
+        shifts[free] = mean_y_displacement(tissue, "B")
+        if not free:
+            assert force[1] == pytest.approx(PULL[1], abs=0.5)
+            assert np.all(tissue.link_tension[last] < 0.2 * tissue.link_break_force)
+    assert shifts[True] > 0.07
+    assert shifts[False] < default.slack + PULL[1] / default.stiffness + 0.01
 
 
 def test_without_the_restraint_b_slides_away_once_its_links_are_cut() -> None:

@@ -116,15 +116,16 @@ class AttachmentParams(ParamGroup):
 
 @dataclass(frozen=True)
 class RestraintParams(ParamGroup):
-    """Muscle B's tie to the rest of the carcass: springs and dampers from the nodes of one of its
-    faces to their rest positions (see :mod:`arms_cell.sim.tissue_model`); stiffness 0: none."""
+    """Muscle B's tie to the rest of the carcass: slack tethers from the nodes of one of its faces
+    to their rest positions (see :mod:`arms_cell.sim.tissue_model`); stiffness 0: none."""
 
-    stiffness: float = param(0.0, "total stiffness of the restraint, split over the face's nodes by their "
-                             "share of its area, N/m (0: B is free in the plane of the table, the paper's piece; "
-                             "1.25e4: the rest of the carcass as a block of B's tissue as wide as B, E A / w)",
-                             0.0, 1e7)
-    damping: float = param(0.0, "total damping of the restraint, split as the stiffness, N s/m (beta K = 5e-4 K: "
+    stiffness: float = param(1.25e4, "total stiffness of the restraint, split over the face's nodes by their "
+                             "share of its area, N/m (1.25e4: the rest of the carcass as a block of B's tissue as "
+                             "wide as B, E A / w; 0: B is free in the plane of the table)", 0.0, 1e7)
+    damping: float = param(6.25, "total damping of the restraint, split as the stiffness, N s/m (beta K = 5e-4 K: "
                            "the muscles' own spring damping)", 0.0, 1e5)
+    slack: float = param(0.01, "how far a tied node moves in the table's plane before its tether pulls it back "
+                         "(the toe of connective tissue's stress-strain curve), m", 0.0, 1.0)
     face: str = param("outer", "the face of muscle B that is tied: its outer face (y = outer_y_b) or its two "
                       "ends (x = x_min and x = x_max)", choices=("outer", "ends"))
 

@@ -6,8 +6,10 @@ the object averaged over the substeps (N). Per substep:
 
 1. forces: gravity m g, drag −α m v, springs and aponeurosis links along their axis
    f = k (l − l0) + c (v_b − v_a)·n  (tension > 0, n = (x_b − x_a)/l; inactive ones skipped),
-   muscle B's restraint k_i (x̄_i − x_i) − c_i v_i in the table's plane (x and y only) on its
-   tied nodes (x̄_i their rest positions; none when there are no tied nodes), the tool coupling k_i (p_tool + r_i − x_i) + c_i (v_tool − v_i)
+   muscle B's restraint on its tied nodes, slack tethers to their rest positions x̄_i in the
+   table's plane: with d_i = x̄_i − x_i (x and y only), k_i (|d_i| − s) d_i / |d_i| − c_i v_i
+   where |d_i| > s, else nothing (none when there are no tied nodes), the tool coupling
+   k_i (p_tool + r_i − x_i) + c_i (v_tool − v_i)
    on the attached nodes, with the tool moving at constant velocity over the period:
    p_tool(s h) = p_tool + v_tool s h;
 2. v ← v + h f / m  (fixed nodes have 1/m = 0);
@@ -70,7 +72,7 @@ def spring_forces(x, v, spring_a, spring_b, stiffness, damping, rest_length, act
 @njit(cache=True)
 def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
             active, tension, restraint_nodes, restraint_anchor, restraint_stiffness, restraint_damping,
-            attach_nodes, attach_offset, attach_stiffness, attach_damping,
+            restraint_slack, attach_nodes, attach_offset, attach_stiffness, attach_damping,
             tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """Advance (x, v) in place by ``n_sub`` substeps of ``h`` s (see the module docstring)."""
     n = x.shape[0]
@@ -83,9 +85,13 @@ def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, 
         _accumulate_springs(x, v, spring_a, spring_b, stiffness, damping, rest_length, active, force, tension)
         for m in range(restraint_nodes.shape[0]):
             i = restraint_nodes[m]
-            for c in range(2):
-                force[i, c] += (restraint_stiffness[m] * (restraint_anchor[m, c] - x[i, c])
-                                - restraint_damping[m] * v[i, c])
+            dx = restraint_anchor[m, 0] - x[i, 0]
+            dy = restraint_anchor[m, 1] - x[i, 1]
+            distance = math.sqrt(dx * dx + dy * dy)
+            if distance > restraint_slack:
+                stretch = restraint_stiffness[m] * (distance - restraint_slack) / distance
+                force[i, 0] += stretch * dx - restraint_damping[m] * v[i, 0]
+                force[i, 1] += stretch * dy - restraint_damping[m] * v[i, 1]
         if coupled:
             elapsed = s * h
             for m in range(attach_nodes.shape[0]):
@@ -120,6 +126,15 @@ def advance(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, 
         tool_force[c] /= n_sub
 
 
+def restraint_forces(x, v, anchor, stiffness, damping, slack):
+    """(M, 2) forces (N) of the restraint's tethers on their nodes (module docstring), numpy."""
+    d = anchor[:, :2] - x[:, :2]
+    distance = np.hypot(d[:, 0], d[:, 1])
+    taut = distance > slack
+    stretch = np.where(taut, stiffness * (distance - slack) / np.where(taut, distance, 1.0), 0.0)
+    return stretch[:, None] * d - np.where(taut, damping, 0.0)[:, None] * v[:, :2]
+
+
 def spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_length, active, force, tension):
     """numpy twin of :func:`spring_forces`."""
     d = x[spring_b] - x[spring_a]
@@ -135,7 +150,7 @@ def spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_lengt
 
 def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiffness, damping, rest_length,
                   active, tension, restraint_nodes, restraint_anchor, restraint_stiffness, restraint_damping,
-                  attach_nodes, attach_offset, attach_stiffness, attach_damping,
+                  restraint_slack, attach_nodes, attach_offset, attach_stiffness, attach_damping,
                   tool_pos, tool_vel, coupled, on_table, z_table, friction, h, n_sub, force, tool_force):
     """numpy twin of :func:`advance` (same arguments, same arithmetic)."""
     tool_force[:] = 0.0
@@ -144,8 +159,8 @@ def advance_numpy(x, v, mass, inv_mass, gravity, drag, spring_a, spring_b, stiff
         spring_forces_numpy(x, v, spring_a, spring_b, stiffness, damping, rest_length, active, force, tension)
         force -= drag * mass[:, None] * v
         force[:, 2] -= mass * gravity
-        force[restraint_nodes, :2] += (restraint_stiffness[:, None] * (restraint_anchor[:, :2] - x[restraint_nodes, :2])
-                                       - restraint_damping[:, None] * v[restraint_nodes, :2])  # tied nodes are distinct
+        force[restraint_nodes, :2] += restraint_forces(x[restraint_nodes], v[restraint_nodes], restraint_anchor,
+                                                       restraint_stiffness, restraint_damping, restraint_slack)
         if coupled:
             tool_now = tool_pos + tool_vel * (s * h)
             f = (attach_stiffness[:, None] * (tool_now + attach_offset - x[attach_nodes])

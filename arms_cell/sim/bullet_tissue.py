@@ -53,7 +53,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
-from arms_cell.sim._kernels import spring_forces_numpy
+from arms_cell.sim._kernels import restraint_forces, spring_forces_numpy
 from arms_cell.sim.lattice import SHEAR_PER_YOUNG, resolve_mesh
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
 from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3
@@ -206,8 +206,8 @@ class BulletTissue(TissueModel):
                             self._link_damping, self._link_rest_length, self._intact, force, self._link_tension)
         force -= self.params.material.mass_damping * self._mass[:, None] * v
         tied = self._restraint_nodes
-        force[tied, :2] += (self._restraint_stiffness[:, None] * (self._restraint_anchor[:, :2] - x[tied, :2])
-                            - self._restraint_damping[:, None] * v[tied, :2])
+        force[tied, :2] += restraint_forces(x[tied], v[tied], self._restraint_anchor, self._restraint_stiffness,
+                                            self._restraint_damping, self.params.restraint.slack)
         tool_force = np.zeros(3)
         if tool_pos is not None:
             position = as_vector3(tool_pos, "tool_pos")

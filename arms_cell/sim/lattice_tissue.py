@@ -164,6 +164,7 @@ class LatticeTissue(TissueModel):
             rest_length=self._rest_length, active=self._active, tension=self._tension,
             restraint_nodes=self._restraint_nodes, restraint_anchor=self._restraint_anchor,
             restraint_stiffness=self._restraint_stiffness, restraint_damping=self._restraint_damping,
+            restraint_slack=p.restraint.slack,
             attach_nodes=self._attach_nodes, attach_offset=self._attach_offset,
             attach_stiffness=self._attach_stiffness, attach_damping=self._attach_damping,
             tool_pos=as_vector3(tool_pos, "tool_pos") if coupled else np.zeros(3),

@@ -12,26 +12,30 @@ table (two-sided contact: it neither lifts off nor sinks) and slides on it with 
 friction μ (``table_friction``); every other node only may not go below the table.
 
 Muscle B's restraint (``restraint``), standing for the rest of the carcass the pulled muscle
-stays attached to (the paper's object is a piece on a table, free but for A's fixed side; a
-muscle of a real carcass is not): each node i of one face of B (its outer face y = outer_y_b,
-or its two ends x = x_min, x_max) is tied to its rest position x̄_i in the table's plane by
+stays attached to: each node i of one face of B (its outer face y = outer_y_b, or its two ends
+x = x_min, x_max) is tied to its rest position x̄_i in the table's plane by a slack tether,
 
-    f_i = k_i (x̄_i − x_i) − c_i v_i   (x and y components; z is left to the table and gravity),
+    d_i = (x̄_i − x_i) in x and y (z is left to the table and gravity),
+    f_i = k_i (|d_i| − s) d_i / |d_i| − c_i v_i  where |d_i| > s, else 0,
     k_i = K w_i, c_i = C w_i,
 
 w_i the node's share of the face's area (a quarter of each quad around it), K = ``stiffness``
-(N/m) and C = ``damping`` (N s/m) the totals. A uniform displacement u of the face is thus held
-by −K u: with every link cut, a steady pull F moves the tied face by F / K. K = 0, the default,
-leaves B free in the plane of the table: the paper's piece. K = 12.5 kN/m would take the rest of
-the carcass for a block of B's own tissue, of B's outer face's section A = 0.30 × 0.08 m² and as
-deep as B is wide (w ≈ 0.095 m): K ≈ E A / w = 50 kPa × 0.024 m² / 0.095 m, with C = β K, the
-muscles' own spring damping. It holds the pull at 100 N through passage 5, but it also keeps the
-valley from opening (1–3 mm per passage), which is what tells experiment 1 from experiment 2
-(README, "Muscle B's restraint", for the sweep). The aponeurosis is one link from node (i, k) of A's cutting
-face to node (i, k) of B's (every ``stride_x``-th along x and ``stride_z``-th along z), of
-rest length the gap. With A_s the area of A's cutting face and L links, each link gets the
-share a = A_s / L of the surface: stiffness ``stiffness_per_area`` × a (N/m), damping
-``damping_per_area`` × a (N s/m), and it breaks when its tension exceeds ``break_stress`` × a.
+(N/m), C = ``damping`` (N s/m) and s = ``slack`` (m). With every link cut, a steady pull F thus
+moves the tied face s + F / K. The default K = 12.5 kN/m takes the rest of the carcass for a
+block of B's own tissue of B's outer face's section A = 0.30 × 0.08 m² and as deep as B is wide
+(w ≈ 0.095 m): K ≈ E A / w = 50 kPa × 0.024 m² / 0.095 m, with C = β K, the muscles' own
+spring damping; the slack s = 1 cm is the toe of connective tissue's stress-strain curve, over
+which it gives way before it stiffens. Why B needs it: as the last links of passage 5 go, a
+free B (K = 0, the paper's piece "free in the plane of the table" but for A's fixed side)
+slides along the pull until the few links left, stretched centimetres across the gap, and the
+table's friction balance it (about 10 cm off with three links left), and the valley runs away
+from the knife (README, "Passage 5 and muscle B's restraint").
+
+The aponeurosis is one link from node (i, k) of A's cutting face to node (i, k) of B's (every
+``stride_x``-th along x and ``stride_z``-th along z), of rest length the gap. With A_s the area
+of A's cutting face and L links, each link gets the share a = A_s / L of the surface: stiffness
+``stiffness_per_area`` × a (N/m), damping ``damping_per_area`` × a (N s/m), and it breaks when
+its tension exceeds ``break_stress`` × a.
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ import numpy as np
 
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ArmsCellError, ConfigError
+from arms_cell.sim._kernels import restraint_forces
 from arms_cell.sim.cutting import BreakEvent, CutEvent, MuscleDamageDetector, links_cut_along
 from arms_cell.sim.lattice import LatticeMesh, boundary_triangles, lumped_masses, muscle_grids
 
@@ -169,11 +174,10 @@ class TissueModel(ABC):
         return self._restraint_nodes.copy()
 
     def restraint_force(self) -> np.ndarray:
-        """Total force (N, world; z = 0) the restraint exerts on muscle B now: Σ k_i (x̄_i − x_i) − c_i v_i
-        in x and y."""
+        """Total force (N, world; z = 0) the restraint's tethers exert on muscle B now (module docstring)."""
         nodes = self._restraint_nodes
-        force = (self._restraint_stiffness @ (self._restraint_anchor - self._x[nodes])
-                 - self._restraint_damping @ self._v[nodes])
+        force = restraint_forces(self._x[nodes], self._v[nodes], self._restraint_anchor, self._restraint_stiffness,
+                                 self._restraint_damping, self.params.restraint.slack).sum(axis=0)
         return np.array([force[0], force[1], 0.0]) if nodes.size else np.zeros(3)
 
     def cut(self, knife_tip: Any, passage: int = -1) -> np.ndarray:
