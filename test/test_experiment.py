@@ -58,8 +58,23 @@ def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> N
 
 
 @pytest.mark.slow
-def test_experiment_2_tracks_the_moving_guide_line_on_the_first_passages(experiment_2) -> None:
-    assert all(p["tracking_error_rms_m"] < 1e-3 for p in experiment_2["passages"][:4])
+def test_experiment_2_tracks_the_moving_guide_line_and_holds_the_pull_on_every_passage(experiment_2) -> None:
+    """The claims of Table II's five passages: RMS < 1 mm and max < 2 mm against the true
+    valley, the pull at 100 ± 2 N with std ≤ 3 N while a link holds."""
+    for passage in experiment_2["passages"]:
+        assert passage["tracking_error_rms_m"] < 1e-3 and passage["tracking_error_max_m"] < 2e-3, passage
+        assert abs(passage["pulling_force_mean_n"] - 100.0) <= 2.0 and passage["pulling_force_std_n"] <= 3.0, passage
+
+
+@pytest.mark.slow
+def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_2) -> None:
+    """The paper's baseline (the line fitted at the end of each descent, not corrected) tracks
+    worse than experiment 2 on every passage (measured: 1.5–2.2 times the RMS)."""
+    experiment_1 = InProcessCell(load_cell_params(experiment=1)).run()
+    assert experiment_1["outcome"] == "done" and not experiment_1["online_correction"]
+    assert len(experiment_1["passages"]) == len(experiment_2["passages"])
+    for baseline, corrected in zip(experiment_1["passages"], experiment_2["passages"]):
+        assert baseline["tracking_error_rms_m"] > 1.3 * corrected["tracking_error_rms_m"], (baseline, corrected)
 
 
 @pytest.mark.slow
