@@ -199,14 +199,16 @@
       table_height: 0.27
       # knife height between passages, m (number in [0, 1])
       approach_height: 0.38
+      # a cut's retreat lifts the knife this far above the shallowest passage depth (the meat's top), or to approach_height if that is lower: above the passage's far end the cutting arm is at the edge of its workspace, and with the knife down its joint 6 reaches its limit near 0.38 m, m (number in [0.001, 1])
+      retreat_clearance: 0.01
       # speed of approach/descent/retreat moves, m/s (number in [0.001, 2])
       move_speed: 0.15
       # shortest approach/descent/retreat move, s (number in [0.01, 10])
       min_move_duration: 0.4
       # mean knife speed along the curve while cutting, m/s (number in [0.001, 1])
       cut_speed: 0.08
-      # the curve (7) is fitted to the guide-line points within this height of the passage's depth (to all of them when fewer than 3 are); 0: to every point, m (number in [0, 1])
-      fit_level_band: 0.0
+      # the curve (7) is fitted to the guide-line points within this height of the passage's depth, the guide line at that depth (to all of them when fewer than 3 are); 0: to every point, m (number in [0, 1])
+      fit_level_band: 0.005
       # passage runs this far beyond the line's ends (in x), m (number in [0, 0.1])
       end_margin: 0.006
       # after a cut the knife goes straight up (up, the paper's retreat), or up and then back above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of the valley before the next line is taken); auto: to_start with vision.source camera, else up (string one of ['auto', 'up', 'to_start'])

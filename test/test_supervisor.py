@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from arms_cell.control.trajectory import R_INIT
+from arms_cell.config import CellParams, load_cell_params
 from arms_cell.config.supervisor import SupervisorParams
+from arms_cell.control.trajectory import R_INIT
 from arms_cell.supervisor.passages import Phase, Supervisor
 
 DT = 1e-3
@@ -154,7 +155,7 @@ def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
     assert np.allclose(coeffs, [0.36, -0.8, 1.0], atol=1e-9)
     _, bent = supervisor.plan(line, 3)  # depth 0.31: no point near it, the whole line
     assert abs(bent[2] - 1.0) > 0.05
-    assert np.array_equal(make().level_points(line, 1), line)  # the default band 0: every point
+    assert np.array_equal(make(fit_level_band=0.0).level_points(line, 1), line)  # band 0: every point
 
 
 def segments_of(supervisor: Supervisor, links_per_passage: list[int], t_max: float = 120.0) -> list:
@@ -195,15 +196,15 @@ def test_retreat_to_start_goes_up_then_back_above_the_passage_start_before_acqui
     assert phases == [Phase.WAIT] + one_passage * 3
     per_passage = retreats(segments)
     assert len(per_passage) == 3
-    h = supervisor.params.approach_height
+    h, lift = supervisor.params.approach_height, supervisor.params.retreat_height
     for record, (cut, (up, back)) in zip(supervisor.passages,
                                          zip([s for s in segments if s.phase is Phase.CUT], per_passage)):
         end, start = cut.motion.end, cut.motion.start
         assert record.x_start == pytest.approx(start[0]) and record.x_end == pytest.approx(end[0])
         # straight up from the end of the cut: same x, y, only z changes
         np.testing.assert_allclose(up.motion.p0, end, atol=1e-9)
-        np.testing.assert_allclose(up.motion.p1, [end[0], end[1], h], atol=1e-12)
-        # then across at the approach height, to above the passage's start
+        np.testing.assert_allclose(up.motion.p1, [end[0], end[1], lift], atol=1e-12)
+        # then across and up to the approach height, to above the passage's start
         np.testing.assert_allclose(back.motion.p0, up.motion.p1, atol=1e-9)
         np.testing.assert_allclose(back.motion.p1, [start[0], start[1], h], atol=1e-12)
         assert back.t0 == pytest.approx(up.t_end, abs=2 * DT)
@@ -215,14 +216,17 @@ def test_retreat_to_start_goes_up_then_back_above_the_passage_start_before_acqui
         assert approach.t0 >= back.t_end
 
 
-def test_retreat_up_by_default_ends_above_the_passage_end() -> None:
+def test_retreat_up_by_default_ends_above_the_passage_end_out_of_the_meat() -> None:
+    """Straight up to the retreat height: above every passage depth, below the approach height
+    (which the next approach rises to, above its own start)."""
     supervisor = make()
     assert supervisor.retreat_to_start is False
     segments = segments_of(supervisor, [4, 3, 3])
     assert supervisor.phase is Phase.DONE
     one_passage = [Phase.APPROACH, Phase.DESCEND, Phase.CUT, Phase.RETREAT]
     assert [s.phase for s in segments] == [Phase.WAIT] + one_passage * 3
-    h = supervisor.params.approach_height
+    h = supervisor.params.retreat_height
+    assert max(supervisor.params.depths) < h < supervisor.params.approach_height
     cuts = [s for s in segments if s.phase is Phase.CUT]
     per_passage = retreats(segments)
     assert [len(r) for r in per_passage] == [1, 1, 1]
@@ -232,6 +236,14 @@ def test_retreat_up_by_default_ends_above_the_passage_end() -> None:
         np.testing.assert_allclose(up.motion.p1, [end[0], end[1], h], atol=1e-12)
         if approach is not None:  # the next passage's approach starts above the last one's end
             np.testing.assert_allclose(approach.motion.p0, up.motion.p1, atol=1e-9)
+            assert approach.motion.p1[2] == supervisor.params.approach_height
+
+
+@pytest.mark.parametrize(("clearance", "expected"), [(0.01, 0.36), (0.02, 0.37), (0.05, 0.38)])
+def test_retreat_height_clears_the_shallowest_depth_up_to_the_approach_height(clearance: float,
+                                                                              expected: float) -> None:
+    params = load_cell_params(assignments=[f"supervisor.retreat_clearance={clearance}"]).supervisor
+    assert params.retreat_height == pytest.approx(expected, abs=1e-12)
 
 
 @pytest.mark.parametrize("retreat, source, expected", [
@@ -240,15 +252,11 @@ def test_retreat_up_by_default_ends_above_the_passage_end() -> None:
     ("to_start", "camera", True), ("to_start", "geometric", True),
 ])
 def test_cell_params_retreat_to_start(retreat: str, source: str, expected: bool) -> None:
-    from arms_cell.config import load_cell_params
-
     params = load_cell_params(assignments=[f"supervisor.retreat={retreat}", f"vision.source={source}"])
     assert params.supervisor.retreat == retreat and params.vision.source == source
     assert params.retreat_to_start is expected
 
 
 def test_cell_params_retreat_defaults_to_auto() -> None:
-    from arms_cell.config import CellParams
-
     assert CellParams().supervisor.retreat == "auto"
     assert CellParams().retreat_to_start is (CellParams().vision.source == "camera")

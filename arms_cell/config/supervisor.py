@@ -17,11 +17,16 @@ class SupervisorParams(ParamGroup):
     table_clearance: float = param(0.0005, "knife never goes closer to the table top, m", 0.0, 0.02)
     table_height: float = param(0.27, "table top z, m", 0.0, 1.0)
     approach_height: float = param(0.38, "knife height between passages, m", 0.0, 1.0)
+    retreat_clearance: float = param(0.01, "a cut's retreat lifts the knife this far above the shallowest passage "
+                                     "depth (the meat's top), or to approach_height if that is lower: above the "
+                                     "passage's far end the cutting arm is at the edge of its workspace, and with the "
+                                     "knife down its joint 6 reaches its limit near 0.38 m, m", 1e-3, 1.0)
     move_speed: float = param(0.15, "speed of approach/descent/retreat moves, m/s", 1e-3, 2.0)
     min_move_duration: float = param(0.4, "shortest approach/descent/retreat move, s", 0.01, 10.0)
     cut_speed: float = param(0.08, "mean knife speed along the curve while cutting, m/s", 1e-3, 1.0)
-    fit_level_band: float = param(0.0, "the curve (7) is fitted to the guide-line points within this height of "
-                                  "the passage's depth (to all of them when fewer than 3 are); 0: to every point, m",
+    fit_level_band: float = param(0.005, "the curve (7) is fitted to the guide-line points within this height of "
+                                  "the passage's depth, the guide line at that depth (to all of them when fewer than 3 "
+                                  "are); 0: to every point, m",
                                   0.0, 1.0)
     end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
     retreat: str = param("auto", "after a cut the knife goes straight up (up, the paper's retreat), or up and then back "
@@ -30,6 +35,12 @@ class SupervisorParams(ParamGroup):
                          choices=("auto", "up", "to_start"))
     acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
     start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)
+
+    @property
+    def retreat_height(self) -> float:
+        """z (m) a cut's retreat lifts the knife to: retreat_clearance above the shallowest depth, at
+        most approach_height."""
+        return min(max(self.depths) + self.retreat_clearance, self.approach_height)
 
     def depth_of(self, passage: int) -> float:
         """Nominal depth z_k (m) of 1-based passage ``passage`` (the last depth repeats)."""

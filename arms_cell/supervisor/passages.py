@@ -1,11 +1,15 @@
 """The passage state machine (§III-A): passages along the guide line at increasing depth.
 
 For each passage k at depth z_k (Table II): ACQUIRE a fresh guide line from the camera and
-fit it (7) (to its points at the passage's level, :meth:`Supervisor.level_points`); APPROACH above its start at the approach height; DESCEND to the passage depth,
-then fit the passage again to the latest line, so that the cut starts from the valley as it is
-then (with or without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT straight up
-(and then, with ``retreat_to_start``, back above the passage's start, so that the cutting arm
-is out of the eye-in-hand camera's view of the valley when the next line is taken). The run is DONE
+fit it (7) (to its points at the passage's level, :meth:`Supervisor.level_points`); APPROACH
+above its start at the approach height; DESCEND to the passage depth, then fit the passage
+again to the latest line, so that the cut starts from the valley as it is then (with or
+without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT
+straight up to the retreat height, out of the meat but below the approach height (above the
+passage's far end the cutting arm is at the edge of its workspace: with the knife down, its
+joint 6 reaches its limit near the approach height), and then, with ``retreat_to_start``, back
+above the passage's start at the approach height, so that the cutting arm is out of the
+eye-in-hand camera's view of the valley when the next line is taken. The run is DONE
 when every link is cut (after the retreat), and FAILED when the guide line stays unavailable
 or the passages run out with links left. Pure logic: it sees the knife position, the count
 of intact links and the camera's guide lines, and gives the knife's motion segment.
@@ -216,7 +220,7 @@ class Supervisor:
             record.t_end = t
             record.links_after = links_intact
             end = self.planned.end
-            lift = np.array([end[0], end[1], self.params.approach_height])
+            lift = np.array([end[0], end[1], self.params.retreat_height])
             self._move(t, Phase.RETREAT, lift, self.segment.sample(t).rotation)
             self._back_at_start = not self.retreat_to_start
         elif phase is Phase.RETREAT and segment_done and not self._back_at_start:
