@@ -58,10 +58,17 @@ def add_box(client: BulletClient, low: tuple[float, float, float], high: tuple[f
 
 def add_band(client: BulletClient, x_lo: float, x_hi: float, shift: float, z: float) -> None:
     """A horizontal strip of membrane quads at height z along y = curve(x) + shift."""
+    add_band_of_width(client, x_lo, x_hi, z, HALF_WIDTH, shift)
+
+
+def add_band_of_width(client: BulletClient, x_lo: float, x_hi: float, z: float, half_width: float,
+                      shift: float = 0.0) -> None:
+    """A horizontal strip of membrane quads at height z along y = curve(x) + shift, half_width
+    either side of it."""
     x = np.linspace(x_lo, x_hi, 41)
     y = curve(x) + shift
-    left = np.column_stack([x, y - HALF_WIDTH, np.full_like(x, z)])
-    right = np.column_stack([x, y + HALF_WIDTH, np.full_like(x, z)])
+    left = np.column_stack([x, y - half_width, np.full_like(x, z)])
+    right = np.column_stack([x, y + half_width, np.full_like(x, z)])
     vertices = np.concatenate([left, right])
     n = len(x)
     quads = [[i, i + 1, n + i + 1, i, n + i + 1, n + i] for i in range(n - 1)]
@@ -165,3 +172,26 @@ def test_a_short_stretch_of_membrane_still_gives_a_line_of_wider_bins(valley) ->
     assert SAMPLING.min_points <= len(line) <= int(0.03 / MIN_BIN_WIDTH) + 1
     assert line[-1, 0] - line[0, 0] < 0.031
     np.testing.assert_allclose(line[:, 1], curve(line[:, 0]), atol=1e-3)  # the upper band's curve
+
+
+def test_the_line_reaches_the_ends_of_a_thin_membrane(client: BulletClient) -> None:
+    """A membrane seen about a pixel wide (as a deep level at the bottom of an opened valley):
+    the bins of the end samples, reaching one spacing inward, hold as many pixels as the others,
+    so the line starts and ends where the membrane seen does. (Bounded half-way to the next
+    sample they would hold half as many, too few, and the line would start a spacing inside the
+    object, and the passage, end_margin before the line, over a muscle's end.) The end points
+    are on the membrane's curve within half its change over the spacing inward and half a pixel."""
+    client.resetSimulation()
+    add_box(client, (-0.4, -0.4, 0.20), (0.4, 0.4, 0.22), TABLE_RGBA)
+    add_band_of_width(client, X_MIN, X_MAX, Z_TOP, 0.001)  # 2 mm wide: a pixel at 0.35 m
+    rgb, depth_buffer, _ = render(client, CAMERA, ROTATION, POSITION)
+    line = guide_line_from_image(rgb, CAMERA.metric_depth(depth_buffer), CAMERA, ROTATION, POSITION, SAMPLING)
+    pixel = (POSITION[2] - Z_TOP) / CAMERA.fx
+    spacing = bin_width(line)
+    assert spacing > 2.0 * pixel  # the ends' half bins: under two pixel columns of a one-pixel band
+    assert line[0, 0] < X_MIN + pixel and line[-1, 0] > X_MAX - pixel
+    for end, inward in ((0, 1), (-1, -1)):
+        change = abs(curve(line[end, 0] + inward * spacing) - curve(line[end, 0]))
+        assert abs(line[end, 1] - curve(line[end, 0])) < 0.5 * (change + pixel)
+    np.testing.assert_allclose(line[:, 1], curve(line[:, 0]), atol=1.5e-3)
+    np.testing.assert_allclose(line[:, 2], Z_TOP, atol=1e-4)

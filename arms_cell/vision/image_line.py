@@ -67,11 +67,14 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
             (:meth:`PinholeCamera.metric_depth`).
         camera, rotation, position: the camera and the pose of its optical frame in the world.
         sampling: the x samples (fewer where the membrane seen spans less than MIN_BIN_WIDTH per
-            sample); a bin of x centred on each (boundaries half-way between samples).
+            sample); a bin of x centred on each (boundaries half-way between samples), except at
+            the two ends, whose bins reach one spacing inward (:func:`_full_end_bins`).
         ceiling: the passage's depth z (m): points higher than ceiling + CEILING_TOLERANCE are
             left out, so the line is the top of the membrane no higher than it.
 
-    The membrane pixels with a depth are back-projected; the x samples cover their x extent. In
+    The membrane pixels with a depth are back-projected; the x samples cover their x extent, so
+    that, like the geometric line over the intact links, the line ends where the membrane seen
+    ends (a passage starts end_margin before it, off the muscles' ends). In
     each bin the top is the MIN_BIN_PIXELS-th highest z (a few stray pixels cannot raise it),
     the points within TOP_BAND below it are the top of the membrane, and the bin's point is
     (x sample, mean y, mean z) of those (the mean over a band a few pixels wide, seen at a slant,
@@ -97,6 +100,7 @@ def guide_line_from_image(rgb: ArrayLike, depth: ArrayLike, camera: PinholeCamer
     if len(x_samples) > widest:  # a short stretch seen: fewer, wider bins, each still a few pixels
         x_samples = np.linspace(x_lo, x_hi, widest)
     bins = np.searchsorted((x_samples[1:] + x_samples[:-1]) / 2.0, points[:, 0], side="right")
+    bins, points = _full_end_bins(x_samples, bins, points)
     order = np.lexsort((points[:, 2], bins))  # by bin, then by increasing z
     bins, points = bins[order], points[order]
     starts = np.searchsorted(bins, np.arange(len(x_samples)), side="left")
@@ -117,3 +121,30 @@ def _bin_means(bins: NDArray[np.intp], values: NDArray[np.float64]) -> NDArray[n
     """The mean of ``values`` in each bin present, bins in increasing order."""
     present, index = np.unique(bins, return_inverse=True)
     return np.bincount(index, weights=values, minlength=len(present)) / np.bincount(index, minlength=len(present))
+
+
+def _full_end_bins(x_samples: NDArray[np.float64], bins: NDArray[np.intp],
+                   points: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    """The bins of the two end samples made as wide as their neighbours', reaching inward.
+
+    Bounded half-way to the next sample, the bin of an end sample (x_lo or x_hi, the ends of
+    the membrane seen) holds only its inward half: about half the pixels of the others, so it
+    falls short of MIN_BIN_PIXELS where the membrane is seen a pixel or two wide, and the line
+    would start a sample spacing inside the object (and a passage, starting end_margin before
+    the line, over a muscle's end instead of beyond it). Here the points within one spacing of
+    each end also count for the end's bin (they stay in their own bin too): the end bins span
+    [x_lo, x_lo + s) and (x_hi - s, x_hi], s the spacing to the neighbouring sample. An end
+    point stays at its end sample; its y, the mean over the spacing inward, is off the membrane
+    there by about half the valley's change in y over s (a fraction of a millimetre).
+
+    Returns: (bins, points) with those points repeated, assigned to the end bins.
+    """
+    count = len(x_samples)
+    if count < 3:  # two samples: each bin already reaches the other sample
+        return bins, points
+    x = points[:, 0]
+    first = (bins == 1) & (x < x_samples[1])  # within s of x_lo
+    last = (bins == count - 2) & (x > x_samples[-2])  # within s of x_hi
+    extra = np.concatenate([np.zeros(np.count_nonzero(first), dtype=bins.dtype),
+                            np.full(np.count_nonzero(last), count - 1, dtype=bins.dtype)])
+    return np.concatenate([bins, extra]), np.concatenate([points, points[first], points[last]])
