@@ -213,6 +213,8 @@
       end_margin: 0.006
       # after a cut the knife goes straight up (up, the paper's retreat), or up and then back above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of the valley before the next line is taken); auto: to_start with vision.source camera, else up (string one of ['auto', 'up', 'to_start'])
       retreat: auto
+      # each passage runs over its own guide line's extent in x (line), or over the widest extent of the lines of the passages so far (widest: the eye-in-hand camera does not see the deep levels' ends, hidden under the muscles' leaning faces, though the valley is as long as at the top); auto: widest with vision.source camera, else line (string one of ['auto', 'line', 'widest'])
+      passage_span: auto
       # give up when no guide line comes for this long, s (number in [0.01, 60])
       acquire_timeout: 1.0
       # time for the pull to build up before the first passage, s (number in [0, 60])

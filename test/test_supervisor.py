@@ -8,7 +8,7 @@ import pytest
 from arms_cell.config import CellParams, load_cell_params
 from arms_cell.config.supervisor import SupervisorParams
 from arms_cell.control.trajectory import R_INIT
-from arms_cell.supervisor.passages import Phase, Supervisor
+from arms_cell.supervisor.passages import PassageRecord, Phase, Supervisor
 
 DT = 1e-3
 KNIFE = np.array([0.22, 0.19, 0.38])
@@ -156,6 +156,27 @@ def test_the_curve_is_fitted_to_the_line_points_at_the_passage_level() -> None:
     _, bent = supervisor.plan(line, 3)  # depth 0.31: no point near it, the whole line
     assert abs(bent[2] - 1.0) > 0.05
     assert np.array_equal(make(fit_level_band=0.0).level_points(line, 1), line)  # band 0: every point
+
+
+def test_with_span_widest_a_passage_runs_over_the_widest_extent_of_the_lines_so_far() -> None:
+    """The eye-in-hand camera loses the deep levels' ends under the leaning faces: a shorter
+    line still gives a passage as long as the first, on its own curve (7)."""
+    x = np.linspace(0.25, 0.55, 30)
+    full = np.column_stack([x, 0.2 + (x - 0.4) ** 2, np.full_like(x, 0.33)])
+    short = full[3:-5]
+    for widest in (False, True):
+        supervisor = make(fit_level_band=0.0)
+        supervisor.span_widest = widest
+        first, _ = supervisor.plan(full, 1)
+        supervisor.passages.append(PassageRecord(index=1, depth=0.35, knife_height=first.depth,
+                                                 coeffs=np.zeros(3), x_start=first.start[0], x_end=first.end[0],
+                                                 guide_line=full, t_start=0.0))
+        second, coeffs = supervisor.plan(short, 2)
+        assert np.allclose(coeffs, [0.36, -0.8, 1.0], atol=1e-9)
+        margin = supervisor.params.end_margin
+        expected = (first.start[0], first.end[0]) if widest else (short[0, 0] - margin, short[-1, 0] + margin)
+        assert np.allclose([second.start[0], second.end[0]], expected, atol=1e-12)
+        assert second.start[1] == pytest.approx(0.2 + (second.start[0] - 0.4) ** 2, abs=1e-9)
 
 
 def segments_of(supervisor: Supervisor, links_per_passage: list[int], t_max: float = 120.0) -> list:

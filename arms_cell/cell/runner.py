@@ -64,7 +64,8 @@ class InProcessCell:
         knife = self.scene.reading("cutting_arm")
         self.supervisor = Supervisor(params.supervisor, knife.tool_position, knife.tool_rotation,
                                      reach_check=knife_reach(self.scene.models["cutting_arm"]),
-                                     retreat_to_start=params.retreat_to_start)
+                                     retreat_to_start=params.retreat_to_start,
+                                     span_widest=params.span_widest)
         self.ticks = TickChannel()
         self.decisions = Decisions(self.ticks.send(-1, self.supervisor))
         self.schedule = camera_schedule(params)

@@ -85,6 +85,12 @@ class CellParams(ParamGroup):
         return retreat == "to_start" or (retreat == "auto" and self.vision.source == "camera")
 
     @property
+    def span_widest(self) -> bool:
+        """Whether each passage spans the widest extent of the lines so far (supervisor.passage_span)."""
+        span = self.supervisor.passage_span
+        return span == "widest" or (span == "auto" and self.vision.source == "camera")
+
+    @property
     def experiment(self) -> int:
         """The paper's experiment these parameters run: 2 with the online correction, else 1."""
         return 2 if self.cutting_controller.online_correction else 1

@@ -33,6 +33,11 @@ class SupervisorParams(ParamGroup):
                          "above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of "
                          "the valley before the next line is taken); auto: to_start with vision.source camera, else up",
                          choices=("auto", "up", "to_start"))
+    passage_span: str = param("auto", "each passage runs over its own guide line's extent in x (line), or over the "
+                              "widest extent of the lines of the passages so far (widest: the eye-in-hand camera does "
+                              "not see the deep levels' ends, hidden under the muscles' leaning faces, though the valley "
+                              "is as long as at the top); auto: widest with vision.source camera, else line",
+                              choices=("auto", "line", "widest"))
     acquire_timeout: float = param(1.0, "give up when no guide line comes for this long, s", 0.01, 60.0)
     start_delay: float = param(0.3, "time for the pull to build up before the first passage, s", 0.0, 60.0)
 

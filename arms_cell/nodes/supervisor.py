@@ -33,7 +33,8 @@ class SupervisorNode(DrainingNode):
         knife = load_arm(self.params.cutting_arm)
         rotation, position = knife.tool_pose(np.asarray(self.params.cutting_arm.initial_posture))
         self.supervisor = Supervisor(self.params.supervisor, position, rotation, reach_check=knife_reach(knife),
-                                     retreat_to_start=self.params.retreat_to_start)
+                                     retreat_to_start=self.params.retreat_to_start,
+                                     span_widest=self.params.span_widest)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.knife: StepHistory[np.ndarray] = StepHistory()
         self.intact: StepHistory[int] = StepHistory()

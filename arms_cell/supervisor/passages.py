@@ -106,6 +106,8 @@ class Supervisor:
     reach_check: Callable[[np.ndarray], str | None] | None = None
     #: After the retreat up, go back above the passage's start (out of the camera's view).
     retreat_to_start: bool = False
+    #: Run each passage over the widest x extent of the passages' lines so far, not its own line's.
+    span_widest: bool = False
     _phase_since: float = 0.0
     _back_at_start: bool = False
     _knife: np.ndarray | None = None
@@ -170,12 +172,17 @@ class Supervisor:
         return level if len(np.unique(level[:, 0])) >= 3 else guide_line
 
     def plan(self, guide_line: np.ndarray, passage: int) -> tuple[PassageTrajectory, np.ndarray]:
-        """Fit (7) to the line seen and time the passage (8)-(11); raises PassageRefused."""
+        """Fit (7) to the line seen and time the passage (8)-(11) over the line's extent in x plus
+        ``end_margin`` (with ``span_widest``, over the widest extent of the passages so far);
+        raises PassageRefused."""
         if guide_line is None or len(guide_line) < 3:
             raise PassageRefused(f"passage {passage}: guide line has {0 if guide_line is None else len(guide_line)} points, 3 needed")
         coeffs = fit_quadratic(self.level_points(guide_line, passage))
         margin = self.params.end_margin
         x_start, x_end = float(guide_line[0, 0]) - margin, float(guide_line[-1, 0]) + margin
+        if self.span_widest and self.passages:
+            x_start = min(x_start, *(record.x_start for record in self.passages))
+            x_end = max(x_end, *(record.x_end for record in self.passages))
         trajectory = PassageTrajectory.with_mean_speed(
             coeffs, x_start, x_end, self.knife_height(self.depth_of(passage)), self.params.cut_speed
         )
