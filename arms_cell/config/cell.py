@@ -78,17 +78,19 @@ class CellParams(ParamGroup):
         x, y = self.sim.table_center_xy
         return (x, y, self.tissue.geometry.table_height - sz / 2.0), (sx / 2.0, sy / 2.0, sz / 2.0)
 
+    def _camera_choice(self, choice: str, camera_choice: str) -> bool:
+        """Whether a supervisor choice is ``camera_choice``, ``auto`` meaning it with the eye-in-hand camera."""
+        return choice == camera_choice or (choice == "auto" and self.vision.source == "camera")
+
     @property
     def retreat_to_start(self) -> bool:
         """Whether the knife goes back above each passage's start after retreating (supervisor.retreat)."""
-        retreat = self.supervisor.retreat
-        return retreat == "to_start" or (retreat == "auto" and self.vision.source == "camera")
+        return self._camera_choice(self.supervisor.retreat, "to_start")
 
     @property
     def span_widest(self) -> bool:
         """Whether each passage spans the widest extent of the lines so far (supervisor.passage_span)."""
-        span = self.supervisor.passage_span
-        return span == "widest" or (span == "auto" and self.vision.source == "camera")
+        return self._camera_choice(self.supervisor.passage_span, "widest")
 
     @property
     def experiment(self) -> int:
