@@ -37,7 +37,7 @@ def waiter(node: Node, mode: str, topic: str, on_message: Callable[[JointState],
     if mode == MODES[0]:
         loop = LeanLoop(node)
         loop.subscribe(JointState, topic, on_message, LOCKSTEP_QOS)
-        return lambda: loop.take(loop.wait(1.0))
+        return lambda: loop.wait(1.0) and loop.take_all()
     node.create_subscription(JointState, topic, on_message, LOCKSTEP_QOS)
     executor = SingleThreadedExecutor() if mode == MODES[1] else EventsExecutor()
     executor.add_node(node)

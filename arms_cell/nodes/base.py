@@ -193,17 +193,17 @@ class LeanLoop:
         """Take every message waiting on any input; the count."""
         return self.take(self.inputs)
 
-    def wait(self, timeout: float) -> list[tuple[Subscription, Callable[[Any], None]]]:
-        """Wait up to ``timeout`` s for a message on any input; the inputs with messages."""
+    def wait(self, timeout: float, awaited: list[Subscription] | None = None) -> bool:
+        """Wait up to ``timeout`` s for a message on one of the ``awaited`` subscriptions (any
+        input if None or empty); whether one came."""
         if self._wait_set is None:  # sized once every input exists
             self._wait_set = _rclpy.WaitSet(len(self.inputs), 0, 0, 0, 0, 0, self.node.context.handle)
         wait_set = self._wait_set
         wait_set.clear_entities()
-        for subscription, _ in self.inputs:
+        for subscription in awaited or [subscription for subscription, _ in self.inputs]:
             wait_set.add_subscription(subscription.handle)
         wait_set.wait(int(timeout * 1e9))
-        ready = wait_set.get_ready_entities("subscription")
-        return [entry for entry in self.inputs if entry[0].handle.pointer in ready] if ready else []
+        return bool(wait_set.get_ready_entities("subscription"))
 
     def serve(self) -> None:
         """Run every callback of the node's other entities that is ready now."""
@@ -215,15 +215,24 @@ class LeanLoop:
             handler()
             handler.result()  # raises the callback's exception, if any
 
-    def spin(self, process: Callable[[], None], stop: Callable[[], bool] = lambda: False) -> None:
-        """Wait, take, process; serve between periods; until shutdown or ``stop()``."""
+    def spin(self, process: Callable[[], None], stop: Callable[[], bool] = lambda: False,
+             awaited: Callable[[], list[Subscription] | None] = lambda: None) -> None:
+        """Wait, take, process; serve between periods; until shutdown or ``stop()``.
+
+        ``awaited()`` names the inputs the node needs next (None: any): the loop wakes only for
+        a message on one of them, and then takes every input's messages. A node whose next
+        step lacks one input of several is not woken by the others (each wake-up is a context
+        switch and cold caches on a machine shared by the graph's processes); the messages
+        waiting are also taken after a wait that timed out, so a node cannot stall for want of
+        a message it did not name.
+        """
         counters, clock = self.counters, time.perf_counter
         next_serve, counting = clock(), False
         while self.node.context.ok() and not stop():
             start = clock()
-            ready = self.wait(max(0.0, min(SERVE_PERIOD, next_serve - start)))
+            woken = self.wait(max(0.0, min(SERVE_PERIOD, next_serve - start)), awaited())
             took = clock()
-            taken = self.take(ready) if ready else 0
+            taken = self.take_all()
             if taken:
                 stored = clock()
                 if not counting:  # the counts start at the first burst (not the wait for it)
@@ -232,7 +241,7 @@ class LeanLoop:
                 published = counters.seconds["publish"]
                 process()
                 computed = clock() - stored - (counters.seconds["publish"] - published)
-                counters.add(taken, took - start, stored - took, computed)
+                counters.add(taken, took - start if woken else 0.0, stored - took, computed)
                 if self.batch:
                     time.sleep(self.batch)
             served = clock()
@@ -256,8 +265,8 @@ class DrainingNode(Node):
         super().__init__(name)
         self.loop = LeanLoop(self)
 
-    def subscribe(self, msg_type: type, topic: str, store: Callable[[Any], None]) -> None:
-        self.loop.subscribe(msg_type, topic, store, qos_of(topic))
+    def subscribe(self, msg_type: type, topic: str, store: Callable[[Any], None]) -> Subscription:
+        return self.loop.subscribe(msg_type, topic, store, qos_of(topic))
 
     def publisher(self, topic: Topic) -> Publisher:
         return self.loop.publisher(topic, qos_of(topic.name))
@@ -265,7 +274,7 @@ class DrainingNode(Node):
     def spin(self) -> None:
         """The lean loop until shutdown; its counters go to the log at the end."""
         try:
-            self.loop.spin(self.process)
+            self.loop.spin(self.process, awaited=self.awaited)
         finally:
             self.get_logger().info(self.loop.counters.line())
 
@@ -273,10 +282,15 @@ class DrainingNode(Node):
         """Act on what has arrived."""
         raise NotImplementedError
 
+    def awaited(self) -> list[Subscription] | None:
+        """The inputs still missing for the node's next answer (None: any input wakes it)."""
+        return None
 
-def follow_supervisor(node: DrainingNode, params: CellParams) -> Decisions:
+
+def follow_supervisor(node: DrainingNode, params: CellParams) -> tuple[Decisions, Subscription]:
     """The supervisor's decisions as they arrive on /supervisor/segment, starting from the
-    initial hold of the knife at its configured posture (what the supervisor starts from)."""
+    initial hold of the knife at its configured posture (what the supervisor starts from), and
+    the subscription they arrive on."""
     knife = load_arm(params.cutting_arm)
     rotation, position = knife.tool_pose(np.asarray(params.cutting_arm.initial_posture))
     decisions = Decisions(initial_tick(position, rotation))
@@ -288,5 +302,4 @@ def follow_supervisor(node: DrainingNode, params: CellParams) -> Decisions:
         except ArmsCellError as exc:
             node.get_logger().warning(f"ignored supervisor segment: {exc}", throttle_duration_sec=1.0)
 
-    node.subscribe(Float64MultiArray, SEGMENT.name, store)
-    return decisions
+    return decisions, node.subscribe(Float64MultiArray, SEGMENT.name, store)

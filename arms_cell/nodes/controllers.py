@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Path
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
@@ -42,16 +43,15 @@ class ArmControllerNode(DrainingNode):
         self.states: StepHistory[JointState] = StepHistory()
         self.next_step = 0
         self.command_pub = self.publisher(topics.ARM_COMMANDS[arm])
-        self.subscribe(JointState, topics.ARM_JOINTS[arm].name, self.on_state)
-        self.decisions = follow_supervisor(self, self.params)
+        self.state_input = self.subscribe(JointState, topics.ARM_JOINTS[arm].name, self.on_state)
+        self.decisions, self.decision_input = follow_supervisor(self, self.params)
 
     def on_state(self, msg: JointState) -> None:
         self.states.add(step_of_stamp(msg.header.stamp, self.dt), msg)
 
     def process(self) -> None:
         """Answer every pending state whose inputs have all arrived, in order."""
-        while (self.states.has(self.next_step) and self.decisions.has_used_at(self.next_step)
-               and self.inputs_ready(self.next_step)):
+        while not self.missing(self.next_step):
             k = self.next_step
             msg = self.states.get(k)
             q, v = np.array(msg.position), np.array(msg.velocity)
@@ -59,8 +59,19 @@ class ArmControllerNode(DrainingNode):
             self.command_pub.publish(convert.joint_state(msg.header.stamp, [], effort=torque))
             self.next_step += 1
 
-    def inputs_ready(self, step: int) -> bool:
-        return True
+    def missing(self, step: int) -> list[Subscription]:
+        """The inputs of the command of ``step`` that have not arrived yet."""
+        missing = [] if self.states.has(step) else [self.state_input]
+        if not self.decisions.has_used_at(step):
+            missing.append(self.decision_input)
+        return missing + self.missing_inputs_of_task(step)
+
+    def missing_inputs_of_task(self, step: int) -> list[Subscription]:
+        """Inputs of the command of ``step`` besides the state and the decision, not arrived yet."""
+        return []
+
+    def awaited(self) -> list[Subscription]:
+        return self.missing(self.next_step)
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
         raise NotImplementedError
@@ -76,7 +87,7 @@ class CuttingControllerNode(ArmControllerNode):
         self.path_marker_pub = self.publisher(topics.DESIRED_PATH_MARKER)
         self.shown_segment: tuple | None = None
         self.error_every = max(1, int(round(TRACKING_ERROR_PERIOD / self.dt)))
-        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
+        self.line_input = self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
     def on_guide_line(self, msg: Path) -> None:
         step = step_of_stamp(msg.header.stamp, self.dt)
@@ -84,8 +95,8 @@ class CuttingControllerNode(ArmControllerNode):
             self.get_logger().warning(f"rejected guide line of step {step}: non-finite points; "
                                       "using none", throttle_duration_sec=1.0)
 
-    def inputs_ready(self, step: int) -> bool:
-        return self.lines.ready_for(step)
+    def missing_inputs_of_task(self, step: int) -> list[Subscription]:
+        return [] if self.lines.ready_for(step) else [self.line_input]
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
         line, stamp = self.lines.line_for(step)
@@ -111,13 +122,13 @@ class PullingControllerNode(ArmControllerNode):
         super().__init__("pulling_controller", "pulling_arm")
         self.task = PullingArmTask(self.model, self.params.pulling_controller, self.q_rest)
         self.wrenches: StepHistory[np.ndarray] = StepHistory()
-        self.subscribe(WrenchStamped, topics.WRENCH.name, self.on_wrench)
+        self.wrench_input = self.subscribe(WrenchStamped, topics.WRENCH.name, self.on_wrench)
 
     def on_wrench(self, msg: WrenchStamped) -> None:
         self.wrenches.add(step_of_stamp(msg.header.stamp, self.dt), convert.wrench_of(msg))
 
-    def inputs_ready(self, step: int) -> bool:
-        return self.wrenches.has(step)
+    def missing_inputs_of_task(self, step: int) -> list[Subscription]:
+        return [] if self.wrenches.has(step) else [self.wrench_input]
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
         return self.task.command(q, v, self.wrenches.get(step), tick).torque

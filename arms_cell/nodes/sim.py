@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -71,9 +72,10 @@ class SimNode(DrainingNode):
         self.tf_pub = pub(topics.TF)
         self.frames = {arm: ArmFrames(self.scene.models[arm], f"{arm}/") for arm in self.arm_names}
         self.publish_fixed_frames()
-        for arm in self.arm_names:
-            self.subscribe(JointState, topics.ARM_COMMANDS[arm].name, lambda msg, a=arm: self.on_command(a, msg))
-        self.decisions = follow_supervisor(self, self.params)
+        self.command_inputs = {
+            arm: self.subscribe(JointState, topics.ARM_COMMANDS[arm].name, lambda msg, a=arm: self.on_command(a, msg))
+            for arm in self.arm_names}
+        self.decisions, self.decision_input = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
         self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
@@ -148,9 +150,20 @@ class SimNode(DrainingNode):
             if self.rejection_log.allows(kind, time.monotonic()):
                 self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {reason}")
 
+    def missing(self) -> list[Subscription]:
+        """The inputs of the current step's advance that have not arrived yet: the commands of
+        the arms still silent, and the decision the knife executes."""
+        missing = [self.command_inputs[arm] for arm in self.gate.missing()]
+        if not self.decisions.has_used_at(self.scene.step_index):
+            missing.append(self.decision_input)
+        return missing
+
+    def awaited(self) -> list[Subscription] | None:
+        return self.missing() if self.started and not (self.paused or self.stopping) else None
+
     def process(self) -> None:
         k = self.scene.step_index
-        if not (self.gate.complete and self.decisions.has_used_at(k)) or self.paused or self.stopping:
+        if self.missing() or self.paused or self.stopping:
             return
         if end_of_run(k, self.decisions.used_at(k), self.params):
             self.paused = True

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Path
+from rclpy.subscription import Subscription
 from std_msgs.msg import Float64MultiArray
 
 from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
@@ -44,8 +45,8 @@ class SupervisorNode(DrainingNode):
         self.next_report = 0.0
         self.segment_pub = self.publisher(topics.SEGMENT)
         self.state_pub = self.publisher(topics.SUPERVISOR_STATE)
-        self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth)
-        self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
+        self.truth_input = self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth)
+        self.line_input = self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
     def on_truth(self, msg: Float64MultiArray) -> None:
         truth = GroundTruth.decode(msg.data)
@@ -58,9 +59,16 @@ class SupervisorNode(DrainingNode):
             self.get_logger().warning(f"rejected guide line of step {step}: non-finite points; "
                                       "using none", throttle_duration_sec=1.0)
 
+    def missing(self, step: int) -> list[Subscription]:
+        """The inputs of the decision of ``step`` that have not arrived yet."""
+        missing = [] if self.knife.has(step) and self.intact.has(step) else [self.truth_input]
+        return missing if self.lines.ready_for(step) else [*missing, self.line_input]
+
+    def awaited(self) -> list[Subscription]:
+        return self.missing(self.next_step)
+
     def process(self) -> None:
-        while (self.knife.has(self.next_step) and self.intact.has(self.next_step)
-               and self.lines.ready_for(self.next_step)):
+        while not self.missing(self.next_step):
             k = self.next_step
             t = k * self.dt
             line, stamp = self.lines.line_for(k)

@@ -13,6 +13,7 @@ before the first passage.
 from __future__ import annotations
 
 import numpy as np
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import Image, JointState, PointCloud2
 from visualization_msgs.msg import Marker
 
@@ -45,12 +46,12 @@ class VisionNode(DrainingNode):
             self.camera_arm = load_arm(self.params.camera_arm)
             self.images = {kind: StepHistory(keep=64) for kind in ("color", "depth")}
             self.camera_poses: StepHistory[tuple[np.ndarray, np.ndarray]] = StepHistory(keep=64)
-            self.subscribe(Image, topics.COLOR_IMAGE.name, lambda msg: self.on_image("color", msg))
-            self.subscribe(Image, topics.DEPTH_IMAGE.name, lambda msg: self.on_image("depth", msg))
-            self.subscribe(JointState, topics.CAMERA_JOINTS.name, self.on_camera_joints)
+            self.frame_input = self.subscribe(Image, topics.COLOR_IMAGE.name, lambda msg: self.on_image("color", msg))
+            self.depth_input = self.subscribe(Image, topics.DEPTH_IMAGE.name, lambda msg: self.on_image("depth", msg))
+            self.pose_input = self.subscribe(JointState, topics.CAMERA_JOINTS.name, self.on_camera_joints)
         else:
-            self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
-        self.decisions = follow_supervisor(self, self.params)
+            self.frame_input = self.subscribe(PointCloud2, topics.LINK_NODES.name, self.on_nodes)
+        self.decisions, self.decision_input = follow_supervisor(self, self.params)
 
     def on_nodes(self, msg: PointCloud2) -> None:
         step = step_of_stamp(msg.header.stamp, self.dt)
@@ -77,11 +78,18 @@ class VisionNode(DrainingNode):
         if self.schedule.due(step):
             self.camera_poses.add(step, self.camera_arm.tool_pose(np.array(msg.position)))
 
-    def ready(self, step: int) -> bool:
-        """Whether every input of the frame of ``step`` has arrived."""
-        if not self.decisions.has_used_at(step):
-            return False
-        return not self.from_images or (self.images["depth"].has(step) and self.camera_poses.has(step))
+    def missing(self, step: int) -> list[Subscription]:
+        """The inputs of the frame of ``step`` that have not arrived yet (besides the frame itself)."""
+        missing = [] if self.decisions.has_used_at(step) else [self.decision_input]
+        if self.from_images:
+            missing += [] if self.images["depth"].has(step) else [self.depth_input]
+            missing += [] if self.camera_poses.has(step) else [self.pose_input]
+        return missing
+
+    def awaited(self) -> list[Subscription]:
+        """What the oldest pending frame lacks, or the next frame: the vision is not woken by
+        the supervisor's ticks (or the camera arm's states) between frames."""
+        return self.missing(self.pending[0]) if self.pending else [self.frame_input]
 
     def capture(self, step: int) -> np.ndarray | None:
         ceiling = self.decisions.used_at(step).viewing_depth
@@ -94,7 +102,7 @@ class VisionNode(DrainingNode):
     def process(self) -> None:
         """Capture each pending frame once the decision used at its step (and, from images,
         the depth image and the camera's pose of its step) are known."""
-        while self.pending and self.ready(self.pending[0]):
+        while self.pending and not self.missing(self.pending[0]):
             step = self.pending.pop(0)
             line = self.capture(step)
             if line is None:
