@@ -106,12 +106,16 @@ ACTIVITIES = ("wait", "take", "compute", "publish", "serve")
 @dataclass
 class LoopCounters:
     """Wall time the lean loop spent per activity, counted from the first message taken (a
-    wait counts only when a message ended it: idle waits are not the lockstep's), and the CPU
-    time of the whole process since then (its DDS threads too)."""
+    wait counts only when a message ended it: idle waits are not the lockstep's), the CPU time
+    the loop's thread spent computing and publishing (wall above it: the thread was preempted
+    or blocked), and the CPU time of the whole process since the first message (its DDS
+    threads too)."""
 
     wakes: int = 0
     messages: int = 0
     seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(ACTIVITIES, 0.0))
+    compute_cpu: float = 0.0  # s of the thread's CPU in process(), its publishing excluded
+    publish_cpu: float = 0.0  # s of the thread's CPU publishing
     cpu_start: float = field(default_factory=time.process_time)  # CPU of the whole process, DDS threads too
 
     def add(self, messages: int, wait: float, take: float, compute: float) -> None:
@@ -125,6 +129,7 @@ class LoopCounters:
         """The log line benchmarks/bench_graph.py reads."""
         return (f"{COUNTERS_TAG} wakes={self.wakes} messages={self.messages} "
                 + " ".join(f"{activity}={spent:.6f}" for activity, spent in self.seconds.items())
+                + f" compute_cpu={self.compute_cpu:.6f} publish_cpu={self.publish_cpu:.6f}"
                 + f" cpu={time.process_time() - self.cpu_start:.6f}")
 
 
@@ -171,9 +176,10 @@ class LeanLoop:
         publish, counters = pub.publish, self.counters
 
         def timed(msg: Any) -> None:
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.thread_time()
             publish(msg)
             counters.seconds["publish"] += time.perf_counter() - start
+            counters.publish_cpu += time.thread_time() - cpu
 
         pub.publish = timed
         return pub
@@ -238,9 +244,10 @@ class LeanLoop:
                 if not counting:  # the counts start at the first burst (not the wait for it)
                     counting, start = True, took
                     counters.__init__()
-                published = counters.seconds["publish"]
+                published, published_cpu, cpu = counters.seconds["publish"], counters.publish_cpu, time.thread_time()
                 process()
                 computed = clock() - stored - (counters.seconds["publish"] - published)
+                counters.compute_cpu += time.thread_time() - cpu - (counters.publish_cpu - published_cpu)
                 counters.add(taken, took - start if woken else 0.0, stored - took, computed)
                 if self.batch:
                     time.sleep(self.batch)
