@@ -290,7 +290,9 @@ class DrainingNode(Node):
         raise NotImplementedError
 
     def awaited(self) -> list[Subscription] | None:
-        """The inputs still missing for the node's next answer (None: any input wakes it)."""
+        """The input the node's next answer still lacks, the one expected to come last (None:
+        any input wakes it). One is enough: the node cannot answer before that one is in, and
+        waking for an earlier one would only mean waking again."""
         return None
 
 

@@ -60,10 +60,11 @@ class ArmControllerNode(DrainingNode):
             self.next_step += 1
 
     def missing(self, step: int) -> list[Subscription]:
-        """The inputs of the command of ``step`` that have not arrived yet."""
-        missing = [] if self.states.has(step) else [self.state_input]
-        if not self.decisions.has_used_at(step):
-            missing.append(self.decision_input)
+        """The inputs of the command of ``step`` that have not arrived yet, in the order they
+        are expected: the decision (two periods old), the state, then the task's."""
+        missing = [] if self.decisions.has_used_at(step) else [self.decision_input]
+        if not self.states.has(step):
+            missing.append(self.state_input)
         return missing + self.missing_inputs_of_task(step)
 
     def missing_inputs_of_task(self, step: int) -> list[Subscription]:
@@ -71,7 +72,7 @@ class ArmControllerNode(DrainingNode):
         return []
 
     def awaited(self) -> list[Subscription]:
-        return self.missing(self.next_step)
+        return self.missing(self.next_step)[-1:]
 
     def control(self, step: int, q: np.ndarray, v: np.ndarray, tick: SupervisorTick) -> np.ndarray:
         raise NotImplementedError

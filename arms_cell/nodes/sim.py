@@ -151,15 +151,14 @@ class SimNode(DrainingNode):
                 self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {reason}")
 
     def missing(self) -> list[Subscription]:
-        """The inputs of the current step's advance that have not arrived yet: the commands of
-        the arms still silent, and the decision the knife executes."""
-        missing = [self.command_inputs[arm] for arm in self.gate.missing()]
-        if not self.decisions.has_used_at(self.scene.step_index):
-            missing.append(self.decision_input)
-        return missing
+        """The inputs of the current step's advance that have not arrived yet, in the order they
+        are expected: the decision the knife executes (two periods old), then the commands of
+        the arms still silent, the cutting arm's (the costliest law, as a rule the last) last."""
+        missing = [] if self.decisions.has_used_at(self.scene.step_index) else [self.decision_input]
+        return missing + [self.command_inputs[arm] for arm in reversed(self.gate.missing())]
 
     def awaited(self) -> list[Subscription] | None:
-        return self.missing() if self.started and not (self.paused or self.stopping) else None
+        return self.missing()[-1:] if self.started and not (self.paused or self.stopping) else None
 
     def process(self) -> None:
         k = self.scene.step_index

@@ -60,12 +60,13 @@ class SupervisorNode(DrainingNode):
                                       "using none", throttle_duration_sec=1.0)
 
     def missing(self, step: int) -> list[Subscription]:
-        """The inputs of the decision of ``step`` that have not arrived yet."""
+        """The inputs of the decision of ``step`` that have not arrived yet: its ground truth,
+        then the guide line (a frame's, usually in long before)."""
         missing = [] if self.knife.has(step) and self.intact.has(step) else [self.truth_input]
         return missing if self.lines.ready_for(step) else [*missing, self.line_input]
 
     def awaited(self) -> list[Subscription]:
-        return self.missing(self.next_step)
+        return self.missing(self.next_step)[-1:]
 
     def process(self) -> None:
         while not self.missing(self.next_step):

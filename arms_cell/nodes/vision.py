@@ -79,17 +79,19 @@ class VisionNode(DrainingNode):
             self.camera_poses.add(step, self.camera_arm.tool_pose(np.array(msg.position)))
 
     def missing(self, step: int) -> list[Subscription]:
-        """The inputs of the frame of ``step`` that have not arrived yet (besides the frame itself)."""
+        """The inputs of the frame of ``step`` that have not arrived yet (besides the frame
+        itself), in the order they are expected: the decision, the camera's pose (its arm's
+        state, published before the images), the depth image (published after the colour one)."""
         missing = [] if self.decisions.has_used_at(step) else [self.decision_input]
         if self.from_images:
-            missing += [] if self.images["depth"].has(step) else [self.depth_input]
             missing += [] if self.camera_poses.has(step) else [self.pose_input]
+            missing += [] if self.images["depth"].has(step) else [self.depth_input]
         return missing
 
     def awaited(self) -> list[Subscription]:
-        """What the oldest pending frame lacks, or the next frame: the vision is not woken by
-        the supervisor's ticks (or the camera arm's states) between frames."""
-        return self.missing(self.pending[0]) if self.pending else [self.frame_input]
+        """What the oldest pending frame lacks last, or the next frame: the vision is not woken
+        by the supervisor's ticks (or the camera arm's states) between frames."""
+        return self.missing(self.pending[0])[-1:] if self.pending else [self.frame_input]
 
     def capture(self, step: int) -> np.ndarray | None:
         ceiling = self.decisions.used_at(step).viewing_depth
