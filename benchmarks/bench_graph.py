@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import subprocess
 import tempfile
 import time
@@ -31,15 +30,7 @@ from pathlib import Path
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
 from arms_cell.launch import cell_nodes
-from arms_cell.nodes.base import ACTIVITIES, COUNTERS_TAG
-
-
-def loop_counters(log: Path) -> dict[str, float] | None:
-    """The lean loop's counters a node logged at exit (None if it logged none)."""
-    lines = [line for line in log.read_text(errors="replace").splitlines() if COUNTERS_TAG in line]
-    if not lines:
-        return None
-    return {key: float(value) for key, value in re.findall(r"(\w+)=([\d.]+)", lines[-1].split(COUNTERS_TAG)[1])}
+from arms_cell.nodes.base import ACTIVITIES, logged_counters
 
 
 def timed_parts(cell: InProcessCell) -> dict[str, float]:
@@ -73,7 +64,7 @@ def breakdown(run: Path, periods: int, nodes: list[str]) -> list[str]:
              + f"{'compute cpu':>13}{'publish cpu':>13}"]
     total = cpu = 0.0
     for node in nodes:
-        counters = loop_counters(run / "logs" / f"{node}.log")
+        counters = logged_counters(run / "logs" / f"{node}.log")
         if counters is None:
             lines.append(f"{node:<20} (no counters in its log)")
             continue

@@ -22,6 +22,7 @@ from arms_cell.config import load_cell_params
 from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.nodes.base import logged_counters
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from cell_config import QUICK_MOVES, cell_result, overlay
 
@@ -97,6 +98,22 @@ def test_graph_and_in_process_runner_agree_to_the_last_digit(graph_run) -> None:
     graph = json.loads((out / "summary.json").read_text())
     alone = json.loads(json.dumps(InProcessCell(load_cell_params([config], experiment=2)).run()))
     assert cell_result(graph) == cell_result(alone)
+
+
+def test_each_node_wakes_for_the_input_it_lacks_not_for_every_message(graph_run) -> None:
+    """The lean loop's counters (each node's log): a controller or the supervisor wakes about
+    once per state (not once per message: the pulling controller takes three per period), the
+    sim about once per advance, and the vision once per camera frame, not for each of the
+    supervisor's 1 kHz ticks it also takes."""
+    out, _, _ = graph_run
+    periods = json.loads((out / "summary.json").read_text())["sim_time_s"] / 1e-3
+    per_period = {node: {key: value / periods for key, value in logged_counters(out / "logs" / f"{node}.log").items()}
+                  for node in ("sim", "cutting_controller", "pulling_controller", "supervisor", "vision")}
+    assert per_period["pulling_controller"]["messages"] > 2.9 and per_period["vision"]["messages"] > 1.0
+    for node in ("cutting_controller", "pulling_controller", "supervisor"):
+        assert 0.95 < per_period[node]["wakes"] < 1.5, (node, per_period[node])
+    assert per_period["sim"]["wakes"] < 1.8, per_period["sim"]
+    assert per_period["vision"]["wakes"] < 0.3, per_period["vision"]
 
 
 def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import importlib
+import re
 import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -134,6 +136,15 @@ class LoopCounters:
 
 
 COUNTERS_TAG = "lean loop seconds:"
+
+
+def logged_counters(log: Path) -> dict[str, float] | None:
+    """The counters a node's lean loop logged at exit (:meth:`LoopCounters.line`) in its log
+    file, by key (wakes, messages, the activities' seconds, CPU seconds); None if none."""
+    lines = [line for line in log.read_text(errors="replace").splitlines() if COUNTERS_TAG in line]
+    if not lines:
+        return None
+    return {key: float(value) for key, value in re.findall(r"(\w+)=([\d.]+)", lines[-1].split(COUNTERS_TAG)[1])}
 
 
 class LeanLoop:
