@@ -148,11 +148,12 @@ def logged_counters(log: Path) -> dict[str, float] | None:
 
 
 class LeanLoop:
-    """A node's hot path: a wait set of only its input subscriptions; each wake-up takes every
-    message waiting on any of them (handlers store them), then calls ``process`` once. The
-    executor serves the node's other entities (services, parameters, timers) every
-    SERVE_PERIOD, not at every wake-up: rclpy's executor rebuilds its wait set of every entity
-    per round, which costs far more than a take (the pattern of rclpy's wait_for_message).
+    """A node's hot path: a wait set of only the input subscription the node lacks next (or of
+    all its inputs); each wake-up takes every message waiting on any input (handlers store
+    them), then calls ``process`` once. The executor serves the node's other entities
+    (services, parameters, timers) every SERVE_PERIOD, not at every wake-up: rclpy's executor
+    rebuilds its wait set of every entity per round, which costs far more than a take (the
+    pattern of rclpy's wait_for_message).
     """
 
     def __init__(self, node: Node, batch: float = 0.0) -> None:
@@ -195,20 +196,16 @@ class LeanLoop:
         pub.publish = timed
         return pub
 
-    def take(self, inputs: list[tuple[Subscription, Callable[[Any], None]]]) -> int:
-        """Take every message waiting on these inputs, each queue until it is empty; the count."""
+    def take_all(self) -> int:
+        """Take every message waiting on any input, each queue until it is empty; the count."""
         count = 0
-        for subscription, store in inputs:
+        for subscription, store in self.inputs:
             handle, msg_type, raw = subscription.handle, subscription.msg_type, subscription.raw
             with handle:
                 while (message := handle.take_message(msg_type, raw)) is not None:
                     store(message[0])
                     count += 1
         return count
-
-    def take_all(self) -> int:
-        """Take every message waiting on any input; the count."""
-        return self.take(self.inputs)
 
     def wait(self, timeout: float, awaited: list[Subscription] | None = None) -> bool:
         """Wait up to ``timeout`` s for a message on one of the ``awaited`` subscriptions (any
