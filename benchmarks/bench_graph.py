@@ -5,7 +5,7 @@ control law, the supervisor, the camera, the true valley and the figures; for th
 graph, per process and per period, the wall time of its lean loop (arms_cell.nodes.base.LeanLoop)
 waiting for messages, taking them, computing, publishing and serving its services and
 timers, their sum (busy), the CPU time of the whole process with its DDS threads, and the CPU
-time of the loop's thread computing and publishing, from the counters each node logs at
+time of the loop's thread taking, computing and publishing, from the counters each node logs at
 exit. Busy above CPU is time the process was ready but preempted (two cores, six processes
 and whatever else runs); compute CPU above the in-process runner's figure for the same part
 is the same code running slower beside the other processes (cold caches after each switch). A second graph run without the
@@ -61,7 +61,7 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
 def breakdown(run: Path, periods: int, nodes: list[str]) -> list[str]:
     """One line per node: ms per control period of each activity, busy, CPU, wake-ups and messages."""
     lines = [f"{'node':<20}" + "".join(f"{a:>9}" for a in ACTIVITIES) + f"{'busy':>9}{'cpu':>9}{'wakes':>7}{'msgs':>6}"
-             + f"{'compute cpu':>13}{'publish cpu':>13}"]
+             + f"{'take cpu':>10}{'compute cpu':>13}{'publish cpu':>13}"]
     total = cpu = 0.0
     for node in nodes:
         counters = logged_counters(run / "logs" / f"{node}.log")
@@ -74,6 +74,7 @@ def breakdown(run: Path, periods: int, nodes: list[str]) -> list[str]:
         total, cpu = total + busy, cpu + node_cpu
         lines.append(f"{node:<20}" + "".join(f"{ms[a]:9.3f}" for a in ACTIVITIES) + f"{busy:9.3f}{node_cpu:9.3f}"
                      + f"{counters['wakes'] / periods:7.2f}{counters['messages'] / periods:6.1f}"
+                     + f"{1e3 * counters['take_cpu'] / periods:10.3f}"
                      + "".join(f"{1e3 * counters[key] / periods:13.3f}" for key in ("compute_cpu", "publish_cpu")))
     lines.append(f"all nodes: busy {total:.3f} ms (wall, preemption included), CPU {cpu:.3f} ms per period "
                  f"(the machine has {os.cpu_count()} cores)")

@@ -109,13 +109,14 @@ ACTIVITIES = ("wait", "take", "compute", "publish", "serve")
 class LoopCounters:
     """Wall time the lean loop spent per activity, counted from the first message taken (a
     wait counts only when a message ended it: idle waits are not the lockstep's), the CPU time
-    the loop's thread spent computing and publishing (wall above it: the thread was preempted
-    or blocked), and the CPU time of the whole process since the first message (its DDS
+    the loop's thread spent taking, computing and publishing (wall above it: the thread was
+    preempted or blocked), and the CPU time of the whole process since the first message (its DDS
     threads too)."""
 
     wakes: int = 0
     messages: int = 0
     seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(ACTIVITIES, 0.0))
+    take_cpu: float = 0.0  # s of the thread's CPU taking messages (and storing them)
     compute_cpu: float = 0.0  # s of the thread's CPU in process(), its publishing excluded
     publish_cpu: float = 0.0  # s of the thread's CPU publishing
     cpu_start: float = field(default_factory=time.process_time)  # CPU of the whole process, DDS threads too
@@ -131,7 +132,7 @@ class LoopCounters:
         """The log line benchmarks/bench_graph.py reads."""
         return (f"{COUNTERS_TAG} wakes={self.wakes} messages={self.messages} "
                 + " ".join(f"{activity}={spent:.6f}" for activity, spent in self.seconds.items())
-                + f" compute_cpu={self.compute_cpu:.6f} publish_cpu={self.publish_cpu:.6f}"
+                + f" take_cpu={self.take_cpu:.6f} compute_cpu={self.compute_cpu:.6f} publish_cpu={self.publish_cpu:.6f}"
                 + f" cpu={time.process_time() - self.cpu_start:.6f}")
 
 
@@ -245,10 +246,11 @@ class LeanLoop:
         while self.node.context.ok() and not stop():
             start = clock()
             woken = self.wait(max(0.0, min(SERVE_PERIOD, next_serve - start)), awaited())
-            took = clock()
+            took, take_cpu = clock(), time.thread_time()
             taken = self.take_all()
             if taken:
                 stored = clock()
+                counters.take_cpu += time.thread_time() - take_cpu
                 if not counting:  # the counts start at the first burst (not the wait for it)
                     counting, start = True, took
                     counters.__init__()
