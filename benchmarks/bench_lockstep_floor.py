@@ -29,8 +29,8 @@ import subprocess
 import sys
 import time
 
-import rclpy
 import numpy as np
+import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState, PointCloud2
@@ -72,23 +72,40 @@ def tick_step(msg: Float64MultiArray) -> int:
 
 class Role(DrainingNode):
     """One process of the synthetic lockstep: records which steps arrived on each topic and
-    answers in ``process``; ``k`` is the next step it answers."""
+    answers step ``k`` in ``answer`` once ``missing(k)`` is empty; like the cell's nodes, it
+    waits for the missing input expected last."""
 
     def __init__(self, name: str, roles: tuple[str, ...]) -> None:
         super().__init__(f"floor_{name}")
         self.roles, self.k = roles, 0
         self.seen: dict[str, set[int]] = {}
+        self.inputs: dict[str, Subscription] = {}
 
     def listen(self, msg_type: type, topic: topics.Topic, step_of) -> None:
         steps = self.seen.setdefault(topic.name, set())
-        self.subscribe(msg_type, topic.name, lambda msg: steps.add(step_of(msg)))
+        self.inputs[topic.name] = self.subscribe(msg_type, topic.name, lambda msg: steps.add(step_of(msg)))
 
-    def has(self, topic: topics.Topic, step: int) -> bool:
-        return step in self.seen[topic.name]
+    def lacking(self, step: int, expected: list[tuple[topics.Topic, int]]) -> list[topics.Topic]:
+        """The topics of ``expected`` ((topic, step) in the order they come) not in yet."""
+        return [topic for topic, at in expected if at not in self.seen[topic.name]]
 
-    def decision_in(self, step: int) -> bool:
-        """Whether the supervisor's tick used at ``step`` (that of step - 2) is in, if there is a supervisor."""
-        return "supervisor" not in self.roles or step < 2 or self.has(topics.SEGMENT, step - 2)
+    def decision(self, step: int) -> list[tuple[topics.Topic, int]]:
+        """The supervisor's tick used at ``step`` (that of step - 2), if there is a supervisor."""
+        return [(topics.SEGMENT, step - 2)] if "supervisor" in self.roles and step >= 2 else []
+
+    def missing(self, step: int) -> list[topics.Topic]:
+        raise NotImplementedError
+
+    def answer(self) -> None:
+        raise NotImplementedError
+
+    def awaited(self) -> list[Subscription] | None:
+        return [self.inputs[topic.name] for topic in self.missing(self.k)[-1:]] or None
+
+    def process(self) -> None:
+        while not self.missing(self.k):
+            self.answer()
+            self.k += 1
 
 
 class Sim(Role):
@@ -98,12 +115,14 @@ class Sim(Role):
         self.state_pubs = [self.publisher(topics.CUTTING_JOINTS), self.publisher(topics.PULLING_JOINTS),
                            self.publisher(topics.WRENCH), self.publisher(topics.GROUND_TRUTH)]
         self.nodes_pub = self.publisher(topics.LINK_NODES)
-        self.arms = [arm for arm, role in (("cutting_arm", "cutting"), ("pulling_arm", "pulling")) if role in roles]
-        for arm in self.arms:
-            self.listen(JointState, topics.ARM_COMMANDS[arm], stamped_step)
+        self.commands = [topics.ARM_COMMANDS[arm] for arm, role in (("pulling_arm", "pulling"),
+                                                                   ("cutting_arm", "cutting")) if role in roles]
+        for topic in self.commands:
+            self.listen(JointState, topic, stamped_step)
         if "supervisor" in roles:
             self.listen(Float64MultiArray, topics.SEGMENT, tick_step)
-        self.readers = len(self.arms) + ("pulling" in roles) + ("supervisor" in roles) + 4 * ("recorder" in roles)
+        self.readers = ("cutting" in roles) + 2 * ("pulling" in roles) + ("supervisor" in roles) + 4 * (
+            "recorder" in roles)
 
     def publish_state(self) -> None:
         stamp = convert.stamp_of_step(self.k, DT)
@@ -120,9 +139,11 @@ class Sim(Role):
             time.sleep(0.05)
         time.sleep(0.5)
 
+    def missing(self, step: int) -> list[topics.Topic]:
+        return self.lacking(step, self.decision(step) + [(topic, step) for topic in self.commands])
+
     def process(self) -> None:
-        if self.k < self.periods and self.decision_in(self.k) and all(
-                self.has(topics.ARM_COMMANDS[arm], self.k) for arm in self.arms):
+        if self.k < self.periods and not self.missing(self.k):
             self.k += 1
             self.publish_state()
 
@@ -132,17 +153,16 @@ class Controller(Role):
         super().__init__(arm, roles)
         self.command = self.publisher(topics.ARM_COMMANDS[arm])
         self.state_topics = [topics.ARM_JOINTS[arm]] + ([topics.WRENCH] if arm == "pulling_arm" else [])
-        self.listen(JointState, topics.ARM_JOINTS[arm], stamped_step)
-        if arm == "pulling_arm":
-            self.listen(WrenchStamped, topics.WRENCH, stamped_step)
+        for topic in self.state_topics:
+            self.listen(JointState if topic is topics.ARM_JOINTS[arm] else WrenchStamped, topic, stamped_step)
         if "supervisor" in roles:
             self.listen(Float64MultiArray, topics.SEGMENT, tick_step)
 
-    def process(self) -> None:
-        while all(self.has(topic, self.k) for topic in self.state_topics) and self.decision_in(self.k):
-            stamp = convert.stamp_of_step(self.k, DT)
-            self.command.publish(JointState(header=convert.header(stamp, ""), effort=ZEROS))
-            self.k += 1
+    def missing(self, step: int) -> list[topics.Topic]:
+        return self.lacking(step, self.decision(step) + [(topic, step) for topic in self.state_topics])
+
+    def answer(self) -> None:
+        self.command.publish(JointState(header=convert.header(convert.stamp_of_step(self.k, DT), ""), effort=ZEROS))
 
 
 class Supervisor(Role):
@@ -151,23 +171,28 @@ class Supervisor(Role):
         self.tick = self.publisher(topics.SEGMENT)
         self.listen(Float64MultiArray, topics.GROUND_TRUTH, tick_step)
 
-    def process(self) -> None:
-        while self.has(topics.GROUND_TRUTH, self.k):
-            self.tick.publish(Float64MultiArray(data=[float(self.k)] + [0.0] * (TICK_LENGTH - 1)))
-            self.k += 1
+    def missing(self, step: int) -> list[topics.Topic]:
+        return self.lacking(step, [(topics.GROUND_TRUTH, step)])
+
+    def answer(self) -> None:
+        self.tick.publish(Float64MultiArray(data=[float(self.k)] + [0.0] * (TICK_LENGTH - 1)))
 
 
 class Vision(Role):
+    """Wakes for each frame and takes the ticks come since (the cell's vision also waits for
+    the tick used at the frame's step, as a rule in long before)."""
+
     def __init__(self, roles: tuple[str, ...]) -> None:
         super().__init__("vision", roles)
-        self.frame_input = self.subscribe(PointCloud2, topics.LINK_NODES.name, lambda msg: None)
+        self.listen(PointCloud2, topics.LINK_NODES, stamped_step)
         self.listen(Float64MultiArray, topics.SEGMENT, tick_step)
 
     def awaited(self) -> list[Subscription]:
-        return [self.frame_input]
+        return [self.inputs[topics.LINK_NODES.name]]
 
     def process(self) -> None:
-        self.seen[topics.SEGMENT.name].clear()
+        for steps in self.seen.values():
+            steps.clear()
 
 
 def report(loop: LeanLoop) -> None:
