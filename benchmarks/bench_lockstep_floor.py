@@ -36,6 +36,7 @@ from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
+from arms_cell.cell.timing import SUPERVISOR_DELAY
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
@@ -90,8 +91,9 @@ class Role(DrainingNode):
         return [topic for topic, at in expected if at not in self.seen[topic.name]]
 
     def decision(self, step: int) -> list[tuple[topics.Topic, int]]:
-        """The supervisor's tick used at ``step`` (that of step - 2), if there is a supervisor."""
-        return [(topics.SEGMENT, step - 2)] if "supervisor" in self.roles and step >= 2 else []
+        """The supervisor's tick used at ``step`` (that of step - SUPERVISOR_DELAY), if there is a supervisor."""
+        source = step - SUPERVISOR_DELAY
+        return [(topics.SEGMENT, source)] if "supervisor" in self.roles and source >= 0 else []
 
     def missing(self, step: int) -> list[topics.Topic]:
         raise NotImplementedError

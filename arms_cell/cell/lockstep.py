@@ -38,11 +38,6 @@ class CommandGate:
         self.rejected += 1
         return reason
 
-    @property
-    def complete(self) -> bool:
-        """Every arm's command for the current step has arrived."""
-        return len(self.commands) == len(self.guards)
-
     def missing(self) -> list[str]:
         """The arms whose command for the current step has not arrived."""
         return [arm for arm in self.guards if arm not in self.commands]
