@@ -34,7 +34,21 @@ def sample_truth(seed: int) -> GroundTruth:
         links_cut=int(rng.integers(80)), links_broken=int(rng.integers(3)), torque_clamps_cutting=int(rng.integers(9)),
         torque_clamps_pulling=int(rng.integers(9)), damage_max_depth=float(rng.random()),
         knife_position=tuple(rng.normal(size=3).tolist()), pulling_position=tuple(rng.normal(size=3).tolist()),
-        limit_crossings_cutting=int(rng.integers(5)), limit_crossings_pulling=int(rng.integers(5)))
+        limit_crossings_cutting=int(rng.integers(5)), limit_crossings_pulling=int(rng.integers(5)),
+        face_clearance=float(rng.random()) if seed % 3 else math.nan)
+
+
+def differing_fields(a: GroundTruth, b: GroundTruth) -> list[str]:
+    """The fields in which ``a`` and ``b`` differ, in value or type (NaN equal to NaN)."""
+
+    def same(x: object, y: object) -> bool:
+        if isinstance(x, tuple) and isinstance(y, tuple):
+            return len(x) == len(y) and all(map(same, x, y))
+        nan = isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y)
+        return type(x) is type(y) and (nan or x == y)
+
+    return [f.name for f, x, y in zip(dataclasses.fields(a), dataclasses.astuple(a), dataclasses.astuple(b))
+            if not same(x, y)]
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -43,14 +57,15 @@ def test_ground_truth_round_trips_and_its_columns_match(seed: int) -> None:
     vector = truth.encode()
     assert len(vector) == WIDTH
     again = GroundTruth.decode(vector + [123.0])  # a later layout may append values
-    assert again.step == truth.step and again.knife_position == truth.knife_position
-    assert (math.isnan(again.guide_error) and math.isnan(truth.guide_error)) or again == truth
+    assert differing_fields(again, truth) == []
     for name, column in COLUMNS.items():
         expected = getattr(truth, name)
         got = vector[column]
         assert (list(expected) if isinstance(column, slice) else [expected]) == pytest.approx(
             got if isinstance(column, slice) else [got], nan_ok=True)
-    assert truth.guide_error_or_none is None or truth.guide_error_or_none == truth.guide_error
+    # None exactly off the object (NaN: the even seeds), the value otherwise
+    assert truth.guide_error_or_none == (None if seed % 2 == 0 else truth.guide_error)
+    assert truth.face_clearance_or_none == (None if seed % 3 == 0 else truth.face_clearance)
 
 
 def test_a_short_ground_truth_is_refused() -> None:
