@@ -2,18 +2,36 @@
 
 The sim publishes the state of step k and integrates only when a valid command of every arm,
 stamped for step k, has arrived. A command for another step, of the wrong length or with a
-non-finite torque is refused with its reason and never integrated (pure logic: the sim node
-calls it with the decoded commands).
+non-finite torque is refused with its reason (a :class:`Refusal`) and never integrated (pure
+logic: the sim node calls it with the decoded commands).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
-from arms_cell.sim.bullet_arm import CommandError, TorqueGuard
+from arms_cell.sim.bullet_arm import CommandLengthError, NonFiniteCommandError, TorqueGuard
+
+
+class RefusalKind(Enum):
+    """Why a command is not integrated."""
+
+    WRONG_STEP = "stamped for another step than the current state's"
+    WRONG_LENGTH = "another number of torques than the arm has joints"
+    NON_FINITE = "a NaN or infinite torque"
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """A refused command: its kind, and the message that names the arm and the offending value."""
+
+    kind: RefusalKind
+    message: str
 
 
 class CommandGate:
@@ -24,19 +42,23 @@ class CommandGate:
         self.commands: dict[str, np.ndarray] = {}
         self.rejected = 0
 
-    def offer(self, arm: str, step: int, current_step: int, effort: list[float]) -> str | None:
+    def offer(self, arm: str, step: int, current_step: int, effort: list[float]) -> Refusal | None:
         """Keep ``arm``'s command stamped for ``step`` if it answers ``current_step`` and is
-        valid (clamped to the torque limits); returns the reason when it is refused."""
+        valid (clamped to the torque limits); returns why when it is refused (a command held
+        before for this step stays held)."""
         if step != current_step:
-            reason = f"{arm} command stamped for step {step}, the current state is step {current_step}"
+            refusal = Refusal(RefusalKind.WRONG_STEP,
+                              f"{arm} command stamped for step {step}, the current state is step {current_step}")
         else:
             try:
                 self.commands[arm] = self.guards[arm].check(np.array(effort, dtype=float))
                 return None
-            except CommandError as exc:
-                reason = str(exc)
+            except CommandLengthError as exc:
+                refusal = Refusal(RefusalKind.WRONG_LENGTH, str(exc))
+            except NonFiniteCommandError as exc:
+                refusal = Refusal(RefusalKind.NON_FINITE, str(exc))
         self.rejected += 1
-        return reason
+        return refusal
 
     def missing(self) -> list[str]:
         """The arms whose command for the current step has not arrived."""
@@ -46,10 +68,6 @@ class CommandGate:
         """The current step's commands (then none are held)."""
         commands, self.commands = self.commands, {}
         return commands
-
-    def clear(self) -> None:
-        """Forget the commands held (after a reset)."""
-        self.commands = {}
 
 
 class RateLimitedLog:

@@ -144,11 +144,9 @@ class SimNode(DrainingNode):
     def on_command(self, arm: str, msg: JointState) -> None:
         if not self.started or self.stopping:
             return
-        reason = self.gate.offer(arm, step_of_stamp(msg.header.stamp, self.dt), self.scene.step_index, msg.effort)
-        if reason is not None:
-            kind = reason.split(":")[0] + reason.split(":")[1][:12] if ":" in reason else reason[:30]
-            if self.rejection_log.allows(kind, time.monotonic()):
-                self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {reason}")
+        refusal = self.gate.offer(arm, step_of_stamp(msg.header.stamp, self.dt), self.scene.step_index, msg.effort)
+        if refusal is not None and self.rejection_log.allows(f"{arm} {refusal.kind.name}", time.monotonic()):
+            self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {refusal.message}")
 
     def missing(self) -> list[Subscription]:
         """The inputs of the current step's advance that have not arrived yet, in the order they
@@ -276,6 +274,8 @@ class SimNode(DrainingNode):
         raise SystemExit(ExitCode.NODE_FAILED)
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """A new scene at t = 0, and a new gate over its arms' guards: no command held for the
+        old state is integrated, and the counters start again with the new arms' clamp counts."""
         self.scene.close()
         self.scene = Scene(self.params, gui=self.params.sim.gui)
         self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})

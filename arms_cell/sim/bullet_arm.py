@@ -17,6 +17,14 @@ class CommandError(ArmsCellError, ValueError):
     """A torque command that must not be integrated (non-finite, or of the wrong length)."""
 
 
+class CommandLengthError(CommandError):
+    """A torque command with another number of values than the arm has joints."""
+
+
+class NonFiniteCommandError(CommandError):
+    """A torque command with a NaN or infinite value."""
+
+
 @dataclass
 class TorqueGuard:
     """Rejects non-finite or wrongly sized torques and clamps them to the URDF limits.
@@ -31,12 +39,12 @@ class TorqueGuard:
     def check(self, torque: np.ndarray) -> np.ndarray:
         tau = np.asarray(torque, dtype=float).reshape(-1)
         if tau.shape != self.effort_limit.shape:
-            raise CommandError(
+            raise CommandLengthError(
                 f"{self.arm}: torque command has {tau.size} values, expected {self.effort_limit.size}"
             )
         if not np.all(np.isfinite(tau)):
             bad = [int(i) for i in np.flatnonzero(~np.isfinite(tau))]
-            raise CommandError(f"{self.arm}: non-finite torque at joint index {bad}: {tau.tolist()}")
+            raise NonFiniteCommandError(f"{self.arm}: non-finite torque at joint index {bad}: {tau.tolist()}")
         clamped = np.clip(tau, -self.effort_limit, self.effort_limit)
         if np.any(clamped != tau):
             self.clamp_count += 1
