@@ -8,6 +8,7 @@ import pytest
 
 from arms_cell.config import CellParams
 from arms_cell.config.supervisor import SupervisorParams
+from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import PassageTrajectory, R_INIT
 from arms_cell.sim.bullet_arm import CommandError
 from arms_cell.sim.scene import Scene
@@ -73,17 +74,22 @@ def test_torque_above_the_limit_is_clamped_and_counted(scene: Scene) -> None:
 def test_segment_codec_round_trip_is_exact() -> None:
     supervisor = Supervisor(SupervisorParams(), np.array([0.22, 0.19, 0.38]), R_INIT)
     line = np.column_stack([np.linspace(0.25, 0.55, 9), 0.2 + (np.linspace(0.25, 0.55, 9) - 0.4) ** 2, np.full(9, 0.35)])
+    carried: set[tuple[Phase, type]] = set()  # (phase, kind of motion) of the decoded ticks
     for t in np.arange(0.0, 6.0, 1e-3):
         supervisor.update(t, supervisor.target(t).position, 10, line, t)
         pulling = bool(t < 3.0)
         vector = encode(7, supervisor.phase, supervisor.passage_index, 0.35, supervisor.segment, pulling)
         tick = decode(vector)
         assert tick.phase is supervisor.phase and tick.step == 7 and tick.pulling is pulling
+        assert tick.passage == supervisor.passage_index and tick.depth == 0.35
+        assert type(tick.segment.motion) is type(supervisor.segment.motion)
+        carried.add((tick.phase, type(tick.segment.motion)))
         for probe in (t, t + 0.37):
             a, b = supervisor.target(probe), tick.segment.sample(probe)
             np.testing.assert_array_equal(a.position, b.position)
             np.testing.assert_array_equal(a.rotation, b.rotation)
-    assert isinstance(tick.segment.motion, PassageTrajectory) or supervisor.phase is not Phase.CUT
+    # a passage's trajectory went through the codec too, not only straight moves
+    assert (Phase.CUT, PassageTrajectory) in carried and (Phase.APPROACH, LinearMove) in carried, carried
     with pytest.raises(SegmentDecodeError, match="8\\+ finite numbers"):
         decode([0.0, 1.0, np.nan, 0, 1, 0, 0, 0])
     with pytest.raises(SegmentDecodeError, match="unknown phase code"):
