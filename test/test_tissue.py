@@ -3,6 +3,7 @@ determinism."""
 
 from __future__ import annotations
 
+import dataclasses
 import re
 
 import numpy as np
@@ -160,6 +161,21 @@ def test_chosen_meshes_keep_every_cell_within_the_bound() -> None:
     assert chosen_meshes >= 8
 
 
+def advised_meshes(allowed: str, given: MeshParams) -> list[MeshParams]:
+    """The meshes a refusal's advice names: both ends of each range of one count changed alone
+    (the others held as it says, the rest 0), and the all-0 choice."""
+    zero = {"nodes_x": 0, "nodes_y": 0, "nodes_z": 0}
+    meshes = []
+    for count, ranges, held in re.findall(r"(nodes_[xyz]) (\d+(?: to \d+)?(?: or \d+(?: to \d+)?)*)(?: at ([^;]*))?",
+                                          allowed):
+        kept = {key: int(value) for key, value in re.findall(r"(nodes_[xyz]) = (\d+)", held)}
+        for n in sorted({int(end) for piece in ranges.split(" or ") for end in piece.split(" to ")}):
+            meshes.append(dataclasses.replace(given, **{**zero, **kept, count: n}))
+    if "all three 0" in allowed:
+        meshes.append(dataclasses.replace(given, **zero))
+    return meshes
+
+
 @pytest.mark.parametrize(
     "groups, name, advice",
     [
@@ -177,12 +193,15 @@ def test_explicit_counts_that_break_the_bound_are_refused_with_counts_that_work(
     with pytest.raises(ConfigError) as info:
         LatticeTissue(tissue_params)
     assert info.value.name == name and advice in info.value.allowed
-    for count, low, high, held in re.findall(r"(nodes_[xyz]) (\d+)(?: to (\d+))? at ([^;]*)", info.value.allowed):
-        for n in {low, high or low}:
-            working = {**dict(re.findall(r"(nodes_[xyz]) = (\d+)", held)), count: n}
-            mesh = MeshParams(**{key: int(value) for key, value in working.items()})
-            chosen = resolve_mesh(tissue_params.geometry, mesh)
-            assert worst_elongations(tissue_params.geometry, chosen).max() < ELONGATION_BOUND
+    advised = advised_meshes(info.value.allowed, tissue_params.mesh)
+    assert advised, info.value.allowed  # the advice names meshes, and each of them works
+    for mesh in advised:
+        chosen = resolve_mesh(tissue_params.geometry, mesh)
+        assert worst_elongations(tissue_params.geometry, chosen).max() < ELONGATION_BOUND, (mesh, chosen)
+    stated = re.search(r"all three 0 \(chosen from the geometry[^:]*: (.+?)\)(?: do)?$", info.value.allowed)
+    if stated:  # the counts the all-0 choice is said to give are those it gives
+        automatic = MeshParams(0, 0, 0, tissue_params.mesh.spacing)
+        assert str(resolve_mesh(tissue_params.geometry, automatic)) == stated.group(1)
 
 
 # ---------------------------------------------------------------- calibration of E
