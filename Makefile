@@ -75,3 +75,13 @@ config: $(REQUIREMENTS_STAMP)
 
 clean:
 	rm -rf build install log
+
+# The guide: every generated block of README.md and docs/*.md (the tables of `make config`, and
+# the figures of docs/data/ and the committed studies; a test checks them), and the in-process
+# runs of docs/data/runs/ those figures come from (`make docs-data` re-runs them, then `make docs`).
+.PHONY: docs docs-data
+docs: config
+	$(VENV)/bin/python -m arms_cell.study.docs_tables --write
+
+docs-data: setup
+	source ./env.sh && python -m arms_cell.study.docs_tables --run

@@ -10,7 +10,7 @@ import pytest
 from arms_cell.config import CELL_SPECS, CellParams, load_cell_params
 from arms_cell.config.camera import CameraParams
 from arms_cell.config.control import PullingControllerParams
-from arms_cell.config.document import cell_yaml, with_sections, yaml_value
+from arms_cell.config.document import PAGES, cell_yaml, with_sections, yaml_value
 from arms_cell.config.files import parse_assignment, read_parameter_file, write_parameter_file
 from arms_cell.config.spec import ParamSpec
 from arms_cell.config.tissue import GeometryParams
@@ -49,10 +49,12 @@ def other_values(spec: ParamSpec) -> list[object]:
     return [scalar(spec.default)]
 
 
-def test_the_committed_cell_yaml_and_readme_table_are_what_the_specs_give() -> None:
+def test_the_committed_cell_yaml_and_the_guide_tables_are_what_the_specs_give() -> None:
     assert (ROOT / "config" / "cell.yaml").read_text() == cell_yaml(), "run `make config`"
-    readme = (ROOT / "README.md").read_text()
-    assert with_sections(readme) == readme, "run `make config`"
+    for (begin, _), page in PAGES.items():
+        text = (ROOT / page).read_text()
+        assert begin in text, f"{page} lost the markers of its generated table"
+        assert with_sections(text) == text, f"{page}: run `make config`"
 
 
 def test_cell_yaml_reads_back_as_the_defaults() -> None:

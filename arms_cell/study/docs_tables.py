@@ -1,0 +1,530 @@
+"""The user guide's figures, generated from committed run outputs so that they cannot drift.
+
+    python -m arms_cell.study.docs_tables            # check: exit 1 if a docs page differs (a test does the same)
+    python -m arms_cell.study.docs_tables --write    # rewrite the generated blocks of docs/*.md (`make docs`)
+    python -m arms_cell.study.docs_tables --run [NAME ...]   # (re)run the docs' runs (`make docs-data`)
+    python -m arms_cell.study.docs_tables --list     # the docs' runs, and which are stale
+
+Every figure in docs/ comes from a file under docs/ and is written between a pair of markers
+``<!-- generated: NAME ... -->`` / ``<!-- end: NAME -->`` by a function of this module:
+
+- docs/data/runs/<name>/summary.json: the in-process runs of :data:`RUNS` (each as
+  ``experiment --experiment E --set ...`` would run it), with run.json beside it (the run's
+  experiment, ``--set``, fully resolved parameters, key and the source it ran from). A run
+  whose parameters are no longer today's defaults with its ``--set`` is *stale*: the tables say
+  so and name the parameters that differ. ``--run`` redoes runs (all, the stale ones with
+  ``--stale``, or those named).
+- docs/data/speed/bench_graph.txt: the output of ``benchmarks/bench_graph.py`` (its stdout,
+  as it prints it; ``#`` lines are notes); docs/data/speed/figures.yaml: the other benchmarks'
+  figures as measured, each with its date and the command that measures it.
+- docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
+- a study's output folder (docs/data/study_small, docs/study_example): its results.csv and
+  plan.json, checked against what its SPEC plans today.
+
+The parameter and topic tables are :mod:`arms_cell.config.document`'s (``make config``);
+``--write`` rewrites those too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import json
+import re
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from arms_cell.config.cell import load_cell_params
+from arms_cell.config import document as config_document
+
+MM = 1e3
+DOCS, DATA = Path("docs"), Path("docs") / "data"
+RUNS_DIR = DATA / "runs"
+SPEED_DIR = DATA / "speed"
+SUMMARY, RUN_RECORD = "summary.json", "run.json"
+
+
+@dataclass(frozen=True)
+class DocRun:
+    """One run the docs quote: ``experiment --experiment {experiment} --set {sets...}``."""
+
+    name: str
+    experiment: int
+    sets: tuple[str, ...] = ()
+    label: str = ""  # how the tables name it (default: its --set)
+
+    @property
+    def title(self) -> str:
+        return self.label or (" ".join(f"`{s}`" for s in self.sets) if self.sets else "none (defaults)")
+
+    def command(self) -> str:
+        sets = "".join(f" --set {s}" for s in self.sets)
+        return f"experiment --experiment {self.experiment} --out docs/data/runs/{self.name}{sets}"
+
+
+FREE_B = "tissue.restraint.stiffness=0"
+#: The runs the docs quote, by name (docs/data/runs/<name>/).
+RUNS: dict[str, DocRun] = {r.name: r for r in [
+    DocRun("exp1", 1), DocRun("exp2", 2),
+    DocRun("exp1_free_b", 1, (FREE_B,), "`tissue.restraint.stiffness=0` (B free)"),
+    DocRun("exp2_free_b", 2, (FREE_B,), "`tissue.restraint.stiffness=0` (B free)"),
+    DocRun("exp2_soft", 2, ("tissue.material.young_modulus=25000",), "`tissue.material.young_modulus=25000` (E ×0.5)"),
+    DocRun("exp1_soft", 1, ("tissue.material.young_modulus=25000",), "`tissue.material.young_modulus=25000` (E ×0.5)"),
+    DocRun("exp2_stiff", 2, ("tissue.material.young_modulus=100000",), "`tissue.material.young_modulus=100000` (E ×2)"),
+    DocRun("exp1_stiff", 1, ("tissue.material.young_modulus=100000",), "`tissue.material.young_modulus=100000` (E ×2)"),
+    DocRun("exp2_pull60", 2, ("pulling_controller.desired_force=60",)),
+    DocRun("exp2_pull140", 2, ("pulling_controller.desired_force=140",)),
+    DocRun("exp2_seed3", 2, ("camera.seed=3",)),
+    DocRun("exp2_curved", 2, ("tissue.geometry.surface_curvature=1.2",),
+           "`tissue.geometry.surface_curvature=1.2` (17 links a level)"),
+    DocRun("exp2_stride2", 2, ("tissue.aponeurosis.stride_x=2",), "`tissue.aponeurosis.stride_x=2` (8 links a level)"),
+    DocRun("exp2_fit_all", 2, ("supervisor.fit_level_band=0",), "`supervisor.fit_level_band=0` (fit to every point)"),
+    DocRun("exp1_fit_all", 1, ("supervisor.fit_level_band=0",), "`supervisor.fit_level_band=0` (fit to every point)"),
+    DocRun("exp2_retreat_high", 2, ("supervisor.retreat_clearance=0.03",),
+           "`supervisor.retreat_clearance=0.03` (retreat to the approach height)"),
+    DocRun("camera_exp2", 2, ("vision.source=camera",)),
+    DocRun("camera_exp1", 1, ("vision.source=camera",)),
+]}
+
+
+# --- the runs -------------------------------------------------------------------------------
+
+def resolved_values(run: DocRun) -> dict[str, Any]:
+    """Every parameter of ``run`` as the cell resolves it today (defaults, its --set, the experiment)."""
+    return load_cell_params(assignments=run.sets, experiment=run.experiment).values()
+
+
+def run_key(run: DocRun) -> str:
+    """The run's identity, the same hash a study (``sweep``) gives the same parameters."""
+    from arms_cell.study.plan import run_key as study_key
+    return study_key(resolved_values(run), run.experiment, "process")
+
+
+def _source(root: Path) -> dict[str, Any]:
+    """The commit the package runs from and the files of arms_cell/ changed from it (if a git checkout)."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, check=True).stdout
+    try:
+        commit = git("rev-parse", "HEAD").strip()
+        changed = [line[3:] for line in git("status", "--porcelain", "--", "arms_cell").splitlines()]
+    except (OSError, subprocess.CalledProcessError):
+        return {"commit": None, "changed": None}
+    return {"commit": commit, "changed": changed}
+
+
+def execute(run: DocRun, root: Path, source: dict[str, Any]) -> dict:
+    """Run ``run`` in this process (as ``experiment`` does) into root/docs/data/runs/<name>/."""
+    from arms_cell.cell.preflight import check_cell
+    from arms_cell.cell.runner import InProcessCell
+    params = load_cell_params(assignments=run.sets, experiment=run.experiment)
+    check_cell(params)
+    summary = InProcessCell(params).run()
+    summary["params_files"], summary["params_set"] = [], list(run.sets)
+    folder = root / RUNS_DIR / run.name
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
+    record = {"name": run.name, "experiment": run.experiment, "set": list(run.sets), "command": run.command(),
+              "key": run_key(run), "date": datetime.date.today().isoformat(), "source": source,
+              "values": resolved_values(run)}
+    (folder / RUN_RECORD).write_text(json.dumps(record, indent=1) + "\n")
+    return summary
+
+
+def load_run(root: Path, name: str) -> tuple[dict, dict]:
+    """(summary, run record) of docs run ``name``; FileNotFoundError names the missing file."""
+    folder = root / RUNS_DIR / name
+    return json.loads((folder / SUMMARY).read_text()), json.loads((folder / RUN_RECORD).read_text())
+
+
+def stale_parameters(run: DocRun, record: dict) -> list[str]:
+    """The parameters whose value in the committed run differs from today's (``name (new)``: a
+    parameter the run did not have; ``name (gone)``: one the cell no longer has)."""
+    today, then = resolved_values(run), record.get("values", {})
+    names = [n for n in today if n in then and today[n] != then[n]]
+    names += [f"{n} (new)" for n in today if n not in then]
+    names += [f"{n} (gone)" for n in then if n not in today]
+    return names
+
+
+# --- formatting -----------------------------------------------------------------------------
+
+def _f(value: float | None, digits: int = 2, scale: float = 1.0) -> str:
+    return "—" if value is None else f"{value * scale:.{digits}f}"
+
+
+def _per_passage(summary: dict, key: str, digits: int = 2, scale: float = 1.0) -> str:
+    return "/".join(_f(p[key], digits, scale) for p in summary["passages"])
+
+
+def _pull(p: dict) -> str:
+    return f"{p['pulling_force_mean_n']:.1f} ± {p['pulling_force_std_n']:.1f}"
+
+
+def _damage(summary: dict) -> str:
+    events = summary["muscle_damage"]
+    return "0" if not events else f"{events} ({summary['muscle_damage_max_depth_m'] * MM:.1f} mm deep)"
+
+
+def _outcome(summary: dict) -> str:
+    return f"{summary['outcome']} ({len(summary['passages'])} passages)"
+
+
+def _crossings(summary: dict) -> int:
+    return sum(summary.get("joint_limit_crossings", {}).values())
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
+    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _source_note(root: Path, names: Sequence[str]) -> str:
+    """Which files the block comes from, when they ran, and whether they are stale (the runs
+    grouped by the parameters in which they differ from today's)."""
+    dates, commits, stale = set(), set(), {}
+    for name in names:
+        _, record = load_run(root, name)
+        dates.add(record.get("date", "?"))
+        commits.add(((record.get("source") or {}).get("commit") or "?")[:7])
+        differ = stale_parameters(RUNS[name], record)
+        if differ:
+            shown = ", ".join(f"`{n}`" for n in differ[:4]) + (f" and {len(differ) - 4} more" if len(differ) > 4 else "")
+            stale.setdefault(shown, []).append(name)
+    where = (f"`{RUNS_DIR / names[0] / SUMMARY}`" if len(names) == 1 else
+             f"`{RUNS_DIR}/NAME/{SUMMARY}`, NAME = {', '.join(names)}")
+    note = (f"From {where}: in-process runs of {', '.join(sorted(dates))} at commit {', '.join(sorted(commits))}"
+            f" (each folder's `{RUN_RECORD}` gives its command and every parameter).")
+    if stale:
+        groups = "; ".join(f"{', '.join(runs)} (in {shown})" for shown, runs in stale.items())
+        note += (f" **Stale**: the parameters of these runs differ from today's: {groups}. "
+                 "`make docs-data`, then `make docs`, brings them up to date.")
+    return note
+
+
+# --- the results of the runs ---------------------------------------------------------------
+
+def results_defaults(root: Path) -> str:
+    """Experiment 1 against experiment 2 at the defaults, per passage and for the whole run."""
+    (one, _), (two, _) = load_run(root, "exp1"), load_run(root, "exp2")
+    rows = []
+    for p1, p2 in zip(one["passages"], two["passages"]):
+        rows.append([f"{p1['passage']} ({p1['depth_m']:.2f} m)", f"{p1['links_cut']} / {p2['links_cut']}",
+                     f"{_f(p1['tracking_error_rms_m'], 2, MM)} / **{_f(p2['tracking_error_rms_m'], 2, MM)}**",
+                     f"{_f(p1['tracking_error_max_m'], 2, MM)} / {_f(p2['tracking_error_max_m'], 2, MM)}",
+                     f"{_f(p1['face_clearance_min_m'], 1, MM)} / {_f(p2['face_clearance_min_m'], 1, MM)}",
+                     _pull(p2), _f(p2["pulling_y_displacement_m"], 1, MM)])
+    per_passage = _table(["passage (depth)", "links cut, exp. 1 / 2", "RMS error, exp. 1 / 2 (mm)",
+                          "max error, exp. 1 / 2 (mm)", "least face clearance, exp. 1 / 2 (mm)",
+                          "pull, exp. 2 (N)", "pulling frame Δy, exp. 2 (mm)"], rows)
+    whole = _table(["run", "outcome", "links cut", "muscle damage", "steady pull (N)", "joint-limit periods",
+                    "sim time (s)"],
+                   [[f"experiment {s['experiment']}", _outcome(s), f"{s['links_cut']}/{s['links_total']}",
+                     _damage(s), f"{s['pulling_force_steady_mean_n']:.1f} ± {s['pulling_force_steady_std_n']:.1f}",
+                     _crossings(s), f"{s['sim_time_s']:.1f}"] for s in (one, two)])
+    ratios = [p1["tracking_error_rms_m"] / p2["tracking_error_rms_m"]
+              for p1, p2 in zip(one["passages"], two["passages"])]
+    sentence = (f"Experiment 1's RMS error is {min(ratios):.1f}–{max(ratios):.1f} times experiment 2's on "
+                f"the {len(ratios)} passages.")
+    return "\n\n".join([per_passage, whole, sentence, _source_note(root, ["exp1", "exp2"])])
+
+
+#: The variations table's rows, in order.
+VARIATIONS = ["exp2", "exp1", "exp2_soft", "exp1_soft", "exp2_stiff", "exp1_stiff", "exp2_pull60", "exp2_pull140",
+              "exp2_seed3", "exp2_curved", "exp2_stride2", "exp2_free_b", "exp1_free_b", "exp2_fit_all",
+              "exp1_fit_all", "exp2_retreat_high"]
+
+
+def _pull_range(summary: dict) -> str:
+    means = [p["pulling_force_mean_n"] for p in summary["passages"]]
+    return f"{min(means):.1f}–{max(means):.1f} (σ ≤ {max(p['pulling_force_std_n'] for p in summary['passages']):.1f})"
+
+
+def results_variations(root: Path) -> str:
+    """The same claims under other parameters, nothing retuned: one row per run of :data:`VARIATIONS`."""
+    rows = []
+    for name in VARIATIONS:
+        s, _ = load_run(root, name)
+        rows.append([RUNS[name].title, s["experiment"], _outcome(s),
+                     "/".join(str(p["links_cut"]) for p in s["passages"]),
+                     _per_passage(s, "tracking_error_rms_m", 2, MM), _per_passage(s, "tracking_error_max_m", 2, MM),
+                     _pull_range(s), _damage(s), _crossings(s)])
+    table = _table(["change (`--set`)", "exp.", "outcome", "links cut per passage", "RMS per passage (mm)",
+                    "max per passage (mm)", "pull, passage means (N)", "muscle damage", "joint-limit periods"], rows)
+    return "\n\n".join([table, _source_note(root, VARIATIONS)])
+
+
+def camera_results(root: Path) -> str:
+    """The eye-in-hand camera mode against the geometric one, per passage (experiment 2), and
+    experiment 1 in camera mode."""
+    camera, _ = load_run(root, "camera_exp2")
+    geometric, _ = load_run(root, "exp2")
+    camera_one, _ = load_run(root, "camera_exp1")
+    lines = {p["passage"]: p for p in camera.get("camera_line_error", {}).get("passages", [])}
+    passages = camera["passages"]
+    header = ["passage", *[str(p["passage"]) for p in passages]]
+
+    def rms_max(s: dict) -> list[str]:
+        return [f"{_f(p['tracking_error_rms_m'], 2, MM)} / {_f(p['tracking_error_max_m'], 2, MM)}"
+                for p in s["passages"]]
+
+    rows = [["links cut, camera", *[p["links_cut"] for p in passages]],
+            ["knife to true valley, camera: RMS / max (mm)", *rms_max(camera)],
+            ["the same, geometric", *rms_max(geometric)[:len(passages)]],
+            ["the same, camera, experiment 1", *rms_max(camera_one)[:len(passages)]],
+            ["image line vs true top line: per-frame RMS (mean) / max (mm)",
+             *[f"{_f(lines.get(p['passage'], {}).get('rms_mean_m'), 2, MM)} / "
+               f"{_f(lines.get(p['passage'], {}).get('max_m'), 2, MM)}" for p in passages]],
+            ["frames with no line during the passage",
+             *[f"{lines.get(p['passage'], {}).get('frames_missed', 0)} of "
+               f"{lines.get(p['passage'], {}).get('frames', 0) + lines.get(p['passage'], {}).get('frames_missed', 0)}"
+               for p in passages]]]
+    whole = _table(["run", "outcome", "links cut", "muscle damage", "least face clearance (mm)", "pull, passage means (N)"],
+                   [[f"camera, experiment {s['experiment']}", _outcome(s), f"{s['links_cut']}/{s['links_total']}",
+                     _damage(s), _f(min((p["face_clearance_min_m"] for p in s["passages"]
+                                         if p["face_clearance_min_m"] is not None), default=None), 1, MM),
+                     _pull_range(s)] for s in (camera, camera_one)])
+    return "\n\n".join([_table(header, rows), whole, _source_note(root, ["camera_exp2", "exp2", "camera_exp1"])])
+
+
+# --- measured figures: benchmarks and timings -------------------------------------------------
+
+def measured_tables(root: Path, file: Path, sections: Sequence[str] = ()) -> str:
+    """Sections of a YAML file of measured figures (all, or those named), each as a table with
+    its date and command:
+
+        section:
+          measured: 2026-12-16              # when
+          how: three runs, quiet machine    # the conditions
+          command: python benchmarks/bench_x.py
+          columns: [what, figure]
+          rows: [[..., ...], ...]
+    """
+    data = yaml.safe_load((root / file).read_text())
+    parts = []
+    for name in sections or list(data):
+        section = data[name]
+        for row in section["rows"]:
+            if len(row) != len(section["columns"]):
+                raise ValueError(f"{file}: {name}: a row of {len(row)} cells under {len(section['columns'])} "
+                                 f"columns (quote a cell that holds a comma): {row}")
+        note = f"Measured {section['measured']}" if section.get("measured") else "As measured (dates per row)"
+        if section.get("command"):
+            note += f" with `{section['command']}`"
+        if section.get("how"):
+            note += f" ({section['how']})"
+        parts.append(_table(section["columns"], section["rows"]) + f"\n\n{note}; from `{file.as_posix()}`.")
+    return "\n\n".join(parts)
+
+
+def measured(file: Path, *sections: str) -> Callable[[Path], str]:
+    """The block of :func:`measured_tables` for these sections of ``file``."""
+    return lambda root: measured_tables(root, file, sections)
+
+
+#: What the speed table reads from bench_graph's output: (what, pattern; group 1 is the figure).
+BENCH_GRAPH_LINES = (
+    ("in-process runner, real-time factor", r"^in-process runner:\s+x([\d.]+) real time"),
+    ("node graph, real-time factor while stepping", r"^node graph .*?: x([\d.]+) real time while stepping"),
+    ("graph / in-process", r"^graph / in-process: ([\d.]+)"),
+    ("graph, wall time per 1 ms period (ms)", r"^graph: ([\d.]+) ms of wall time per"),
+    ("graph, CPU per period over its processes (ms)", r"^all nodes: .*CPU ([\d.]+) ms per period"),
+    ("the viewer topics' share of the graph's time", r"the viewer topics cost (-?\d+%)"),
+)
+
+
+def bench_graph(root: Path) -> str:
+    """The graph against the in-process runner, from bench_graph.py's output as committed."""
+    path = SPEED_DIR / "bench_graph.txt"
+    text = (root / path).read_text()
+    notes = [line[1:].strip() for line in text.splitlines() if line.startswith("#")]
+    if not any(note.startswith("Measured") for note in notes):
+        raise ValueError(f"{path}: no '# Measured <date> ...' line saying when and how it was measured")
+    output = "\n".join(line for line in text.splitlines() if not line.startswith("#")).strip("\n")
+    rows = []
+    for what, pattern in BENCH_GRAPH_LINES:
+        match = re.search(pattern, output, re.MULTILINE)
+        if match is None:
+            raise ValueError(f"{path}: no line matching {pattern!r} (bench_graph.py's output changed? "
+                             f"update BENCH_GRAPH_LINES in {__name__})")
+        rows.append([what, match.group(1)])
+    return "\n\n".join([_table(["benchmarks/bench_graph.py", "figure"], rows),
+                        f"From `{path.as_posix()}`: {' '.join(notes)} Its whole output:",
+                        "```\n" + output + "\n```"])
+
+
+# --- studies ----------------------------------------------------------------------------------
+
+def _study_rows(folder: Path) -> list[dict[str, str]]:
+    with open(folder / "results.csv", newline="") as stream:
+        return list(csv.DictReader(stream))
+
+
+def _study_state(root: Path, folder: Path, spec_path: Path) -> str:
+    """How many of the study's runs are those its SPEC plans today (same resolved parameters)."""
+    from arms_cell.study.plan import plan_runs
+    from arms_cell.study.spec import load_study
+    planned = {p.key for p in plan_runs(load_study(root / spec_path))}
+    done = {r["key"] for r in _study_rows(root / folder)}
+    current = len(planned & done)
+    note = f"{current} of the {len(planned)} runs `{spec_path.as_posix()}` plans today are in `{folder.as_posix()}`"
+    if current < len(planned):
+        note += (f" (**stale**: the others' parameters changed since; rerun with "
+                 f"`sweep {spec_path.as_posix()} --out {folder.as_posix()}`, then `make docs`)")
+    return note + "."
+
+
+def _mm(value: str) -> str:
+    return "—" if value == "" else f"{float(value):.2f}"
+
+
+def study_table(folder: Path, spec_path: Path) -> Callable[[Path], str]:
+    """A study's runs, one row each: its factors, outcome, RMS and max per passage, pull, damage."""
+    def block(root: Path) -> str:
+        rows = _study_rows(root / folder)
+        fixed = {"key", "experiment", "runner", "status", "failed", "exit_status", "error", "outcome", "separated",
+                 "links_cut", "links_total", "links_broken", "muscle_damage", "damage_max_depth_mm",
+                 "force_steady_mean_n", "force_steady_std_n", "sim_time_s", "wall_time_s", "passages"}
+        factors = [c for c in rows[0] if c not in fixed and not re.match(r"^p\d+_", c)] if rows else []
+        passages = sorted({int(m.group(1)) for c in (rows[0] if rows else {}) if (m := re.match(r"^p(\d+)_", c))})
+        body = []
+        for r in rows:
+            done = [k for k in passages if r.get(f"p{k}_rms_mm", "") != ""]
+            body.append([*[r[f] for f in factors], f"{r['status']} ({r.get('passages', '')} passages)",
+                         "/".join(_mm(r[f"p{k}_rms_mm"]) for k in done), "/".join(_mm(r[f"p{k}_max_mm"]) for k in done),
+                         f"{float(r['force_steady_mean_n']):.1f} ± {float(r['force_steady_std_n']):.1f}"
+                         if r.get("force_steady_mean_n") else "—",
+                         r.get("muscle_damage", "").removesuffix(".0") or "—",
+                         r.get("links_broken", "").removesuffix(".0") or "—"])
+        table = _table([*[f"`{f}`" for f in factors], "status", "RMS per passage (mm)", "max per passage (mm)",
+                        "steady pull (N)", "damage events", "links torn"], body)
+        return "\n\n".join([table, f"From `{(folder / 'results.csv').as_posix()}`. "
+                            + _study_state(root, folder, spec_path)])
+    return block
+
+
+# --- the pages --------------------------------------------------------------------------------
+
+#: Every generated block: name -> function of the repository root giving its text.
+BLOCKS: dict[str, Callable[[Path], str]] = {
+    "results-defaults": results_defaults,
+    "results-variations": results_variations,
+    "camera-results": camera_results,
+    "camera-cost": measured(DATA / "benchmarks.yaml", "camera_cost"),
+    "backends": measured(DATA / "benchmarks.yaml", "backends"),
+    "speed": measured(DATA / "benchmarks.yaml", "speed"),
+    "speed-graph": bench_graph,
+    "ray": measured(DATA / "benchmarks.yaml", "ray"),
+    "timings": measured(DATA / "timings.yaml"),
+    "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),
+    "study-example": study_table(DOCS / "study_example", Path("config") / "sweep_example.yaml"),
+}
+BEGIN = re.compile(r"<!-- generated by `make docs`: ([a-z0-9-]+) \(arms_cell/study/docs_tables\.py\); do not edit -->")
+
+
+def begin_marker(name: str) -> str:
+    return f"<!-- generated by `make docs`: {name} (arms_cell/study/docs_tables.py); do not edit -->"
+
+
+def end_marker(name: str) -> str:
+    return f"<!-- end of {name} -->"
+
+
+def with_blocks(text: str, root: Path, source: str = "page") -> str:
+    """``text`` with every generated block (this module's, and config.document's tables) put
+    between its markers; ValueError for a block with no end or an unknown name."""
+    for match in reversed(list(BEGIN.finditer(text))):
+        name = match.group(1)
+        if name not in BLOCKS:
+            raise ValueError(f"{source}: unknown generated block {name!r} (known: {', '.join(BLOCKS)})")
+        end = text.find(end_marker(name), match.end())
+        if end < 0:
+            raise ValueError(f"{source}: block {name!r} has no {end_marker(name)!r}")
+        text = text[:match.start()] + f"{begin_marker(name)}\n\n{BLOCKS[name](root)}\n\n" + text[end:]
+    return config_document.with_sections(text)
+
+
+def pages(root: Path) -> list[Path]:
+    """The pages that may hold generated blocks: README.md and docs/*.md."""
+    return [root / "README.md", *sorted((root / DOCS).glob("*.md"))]
+
+
+def write_or_check(root: Path, write: bool) -> int:
+    """Rewrite (``write``) or check every page's generated blocks; 1 when a checked page differs."""
+    stale = []
+    for page in pages(root):
+        text = page.read_text()
+        wanted = with_blocks(text, root, str(page.relative_to(root)))
+        if wanted != text:
+            stale.append(page)
+            if write:
+                page.write_text(wanted)
+                print(f"wrote {page.relative_to(root)}")
+    if not write:
+        for page in stale:
+            print(f"{page.relative_to(root)} is not what the data give: run `make docs`", file=sys.stderr)
+    return 1 if stale and not write else 0
+
+
+# --- command line ---------------------------------------------------------------------------
+
+def run_runs(root: Path, names: Sequence[str], only_stale: bool, commit: str | None = None) -> int:
+    """Run the named docs runs (all when none is named; with ``only_stale`` those missing or stale)."""
+    unknown = [n for n in names if n not in RUNS]
+    if unknown:
+        print(f"docs_tables: no docs run {unknown}; known: {', '.join(RUNS)}", file=sys.stderr)
+        return 2
+    chosen = [RUNS[n] for n in names] if names else list(RUNS.values())
+    if only_stale:
+        chosen = [r for r in chosen if _is_stale(root, r)]
+    # The package that runs is the one imported (a clean copy of a commit: say which with --commit).
+    source = {"commit": commit, "changed": []} if commit else _source(Path(__file__).resolve().parents[2])
+    for index, run in enumerate(chosen, 1):
+        start = time.perf_counter()
+        print(f"docs run {index}/{len(chosen)} {run.name}: {run.command()}", flush=True)
+        summary = execute(run, root, source)
+        print(f"  {summary['outcome']}, {summary['links_cut']}/{summary['links_total']} links, "
+              f"{len(summary['passages'])} passages, {time.perf_counter() - start:.0f} s", flush=True)
+    return 0
+
+
+def _is_stale(root: Path, run: DocRun) -> bool:
+    try:
+        _, record = load_run(root, run.name)
+    except FileNotFoundError:
+        return True
+    return bool(stale_parameters(run, record))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m arms_cell.study.docs_tables",
+                                     description=__doc__.splitlines()[0])
+    action = parser.add_mutually_exclusive_group()
+    action.add_argument("--write", action="store_true", help="rewrite the generated blocks of docs/*.md")
+    action.add_argument("--run", nargs="*", metavar="NAME", help="run these docs runs (none named: every one)")
+    action.add_argument("--list", action="store_true", help="list the docs runs and whether each is stale")
+    parser.add_argument("--stale", action="store_true", help="with --run: only the runs missing or stale")
+    parser.add_argument("--commit", help="with --run: the commit the imported package is a clean copy of "
+                        "(default: its git checkout's HEAD and changed files)")
+    parser.add_argument("--root", type=Path, default=Path.cwd(), help="the repository (default: here)")
+    args = parser.parse_args(argv)
+    if args.run is not None:
+        return run_runs(args.root, args.run, args.stale, args.commit)
+    if args.list:
+        for run in RUNS.values():
+            state = "stale or missing" if _is_stale(args.root, run) else "current"
+            print(f"{run.name:<20} {state:<17} {run.command()}")
+        return 0
+    return write_or_check(args.root, args.write)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,14 @@
+# How long the commands take, as measured (wall time on a 2-core machine). docs/ shows them
+# through `make docs` (arms_cell/study/docs_tables.py); after measuring again, change the row
+# (its date and conditions too), then `make docs`.
+
+timings:
+  columns: [command, wall time, measured, conditions]
+  rows:
+    - [make setup (first time), 1 min 34 s, 2026-12-16, "clean clone, quiet machine; building tf2_msgs took 13.7 s of it"]
+    - [make setup (first time), 2 min 13 s, 2026-12-18, "fresh clone, loaded machine"]
+    - [make run, 3 min 43 s, 2026-12-18, "loaded machine (the graph runs at the real-time factor of docs/speed.md)"]
+    - [experiment (one in-process run to separation), about 35 s, 2026-12-14, alone on a free core]
+    - [experiment --set vision.source=camera, about 100 s, 2026-12-16, alone on a free core]
+    - [make test, 10 min 19–48 s, 2026-12-16, "clean clone (.ci/run), 726 tests; 11 min 40 s – 12 min 12 s with the set-up, pip's cache warm"]
+    - [make test-fast, 55–61 s, 2026-12-16, "657 tests (the unit tier)"]
