@@ -510,7 +510,7 @@ def test_killed_recorder_leaves_a_readable_bag(mode: str, tmp_path: Path) -> Non
     elif mode == "size":
         assert 0 < len(got) < count  # finished chunks only
     else:
-        assert len(got) >= 2  # the write after the pause finished the chunk
+        assert len(got) == 2  # the write after the pause finished the chunk; the clock stood still after it
 
 
 def test_not_a_bag(tmp_path: Path) -> None:

@@ -257,6 +257,7 @@ def test_run_data_follow_the_bag(bags: dict[int, Path]) -> None:
     assert first.knife_xy.shape == (200, 2)
     np.testing.assert_allclose(first.planned_xy(5)[:, 1], _y(np.linspace(X_START, X_END, 5)))
     assert second.depth == 0.33 and run.links_cut[-1] == 30
+    assert [passage["passage"] for passage in run.summary["passages"]] == list(EXPECTED)
     for passage in run.summary["passages"]:
         links, rms, worst, mean, std = EXPECTED[passage["passage"]]
         assert passage["links_cut"] == links
