@@ -72,16 +72,17 @@ urdf: $(REQUIREMENTS_STAMP)
 
 config: $(REQUIREMENTS_STAMP)
 	$(VENV)/bin/python -m arms_cell.config.document --write
+	$(VENV)/bin/python -m arms_cell.study.docs_tables --write
 
 clean:
 	rm -rf build install log
 
-# The guide: every generated block of README.md and docs/*.md (the tables of `make config`, and
-# the figures of docs/data/ and the committed studies; a test checks them), and the in-process
-# runs of docs/data/runs/ those figures come from (`make docs-data` re-runs them, then `make docs`).
+# The guide: `make docs` (= `make config`) rewrites every generated block of README.md and
+# docs/*.md (the parameter and topic tables, and the figures of docs/data/ and the committed
+# studies; tests check them); `make docs-data` re-runs the in-process runs of docs/data/runs/
+# those figures come from (then `make docs`).
 .PHONY: docs docs-data
 docs: config
-	$(VENV)/bin/python -m arms_cell.study.docs_tables --write
 
 docs-data: setup
 	source ./env.sh && python -m arms_cell.study.docs_tables --run

@@ -14,9 +14,10 @@ Every figure in docs/ comes from a file under docs/ and is written between a pai
   whose parameters are no longer today's defaults with its ``--set`` is *stale*: the tables say
   so and name the parameters that differ. ``--run`` redoes runs (all, the stale ones with
   ``--stale``, or those named).
-- docs/data/speed/bench_graph.txt: the output of ``benchmarks/bench_graph.py`` (its stdout,
-  as it prints it; ``#`` lines are notes); docs/data/speed/figures.yaml: the other benchmarks'
-  figures as measured, each with its date and the command that measures it.
+- docs/data/speed/bench_graph.jsonl: what ``benchmarks/bench_graph.py --json FILE`` writes, one
+  JSON line per configuration measured, and ``# Measured <date> ...`` lines saying when and
+  how; docs/data/benchmarks.yaml: the other benchmarks' figures as measured, each with its date
+  and the command that measures it.
 - docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
 - a study's output folder (docs/data/study_small, docs/study_example): its results.csv and
   plan.json, checked against what its SPEC plans today.
@@ -330,35 +331,39 @@ def measured(file: Path, *sections: str) -> Callable[[Path], str]:
     return lambda root: measured_tables(root, file, sections)
 
 
-#: What the speed table reads from bench_graph's output: (what, pattern; group 1 is the figure).
-BENCH_GRAPH_LINES = (
-    ("in-process runner, real-time factor", r"^in-process runner:\s+x([\d.]+) real time"),
-    ("node graph, real-time factor while stepping", r"^node graph .*?: x([\d.]+) real time while stepping"),
-    ("graph / in-process", r"^graph / in-process: ([\d.]+)"),
-    ("graph, wall time per 1 ms period (ms)", r"^graph: ([\d.]+) ms of wall time per"),
-    ("graph, CPU per period over its processes (ms)", r"^all nodes: .*CPU ([\d.]+) ms per period"),
-    ("the viewer topics' share of the graph's time", r"the viewer topics cost (-?\d+%)"),
-)
+#: The keys of bench_graph.py's JSON lines (``--json FILE``) the speed block reads.
+BENCH_GRAPH_KEYS = ("name", "control_period_s", "command_delay", "in_process_rtf", "graph_rtf", "ratio",
+                    "node_cpu_ms")
+BENCH_GRAPH = SPEED_DIR / "bench_graph.jsonl"
 
 
 def bench_graph(root: Path) -> str:
-    """The graph against the in-process runner, from bench_graph.py's output as committed."""
-    path = SPEED_DIR / "bench_graph.txt"
-    text = (root / path).read_text()
-    notes = [line[1:].strip() for line in text.splitlines() if line.startswith("#")]
+    """The graph against the in-process runner, one row per measurement in bench_graph.py's
+    JSON lines (``#`` lines are notes: at least one ``# Measured <date> ...``), and each
+    node's CPU per period."""
+    path = BENCH_GRAPH
+    lines = (root / path).read_text().splitlines()
+    notes = [line[1:].strip() for line in lines if line.startswith("#")]
     if not any(note.startswith("Measured") for note in notes):
         raise ValueError(f"{path}: no '# Measured <date> ...' line saying when and how it was measured")
-    output = "\n".join(line for line in text.splitlines() if not line.startswith("#")).strip("\n")
-    rows = []
-    for what, pattern in BENCH_GRAPH_LINES:
-        match = re.search(pattern, output, re.MULTILINE)
-        if match is None:
-            raise ValueError(f"{path}: no line matching {pattern!r} (bench_graph.py's output changed? "
-                             f"update BENCH_GRAPH_LINES in {__name__})")
-        rows.append([what, match.group(1)])
-    return "\n\n".join([_table(["benchmarks/bench_graph.py", "figure"], rows),
-                        f"From `{path.as_posix()}`: {' '.join(notes)} Its whole output:",
-                        "```\n" + output + "\n```"])
+    runs = [json.loads(line) for line in lines if line.strip() and not line.startswith("#")]
+    for number, run in enumerate(runs, 1):
+        missing = [key for key in BENCH_GRAPH_KEYS if key not in run]
+        if missing:
+            raise ValueError(f"{path}: measurement {number} has no {missing} (bench_graph.py's --json output "
+                             f"changed? update BENCH_GRAPH_KEYS and bench_graph in {__name__})")
+    rows = [[run["name"], f"{run['control_period_s'] * MM:g} ms", run["command_delay"],
+             f"×{run['in_process_rtf']:.2f}", f"×{run['graph_rtf']:.2f}", f"{run['ratio']:.2f}",
+             f"{sum(n['cpu'] for n in run['node_cpu_ms'].values()):.2f}",
+             "—" if run.get("load_average") is None else f"{run['load_average']:.2f}"] for run in runs]
+    table = _table(["configuration", "control period", "command delay (periods)", "in process", "graph, while stepping",
+                    "graph / in-process", "graph CPU per period, all processes (ms)", "load average"], rows)
+    nodes = list(dict.fromkeys(node for run in runs for node in run["node_cpu_ms"]))
+    per_node = _table(["node", *[f"{run['name']}: process CPU / loop chain CPU (ms per period)" for run in runs]],
+                      [[f"`{node}`", *[(f"{run['node_cpu_ms'][node]['cpu']:.3f} / {run['node_cpu_ms'][node]['chain']:.3f}"
+                                        if node in run["node_cpu_ms"] else "—") for run in runs]] for node in nodes])
+    measured = " ".join(note for note in notes if note.startswith("Measured"))
+    return "\n\n".join([table, per_node, f"From `{path.as_posix()}`. {measured}"])
 
 
 # --- studies ----------------------------------------------------------------------------------
