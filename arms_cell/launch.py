@@ -158,7 +158,8 @@ class Launcher:
         return None
 
     def stop(self, names: list[str] | None = None) -> None:
-        """SIGINT the nodes (all, in reverse start order, or ``names``), then wait, then SIGKILL."""
+        """SIGINT the nodes (all, in reverse start order, or ``names``), then wait, then SIGKILL
+        those still running after STOP_TIMEOUT (named on stderr)."""
         chosen = [n for n in reversed(self.processes) if names is None or n.name in names]
         for node in chosen:
             if node.process.poll() is None:
@@ -170,6 +171,8 @@ class Launcher:
             except subprocess.TimeoutExpired:
                 os.killpg(node.process.pid, signal.SIGKILL)
                 node.process.wait()
+                print(f"cell: node '{node.name}' did not end within {STOP_TIMEOUT:g} s of SIGINT; killed (SIGKILL)",
+                      file=sys.stderr)
             node.close_log()
 
     # -- the run ------------------------------------------------------------------------------

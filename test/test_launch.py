@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,7 @@ import pytest
 from arms_cell import launch
 from arms_cell.config import CellParams
 from arms_cell.exit_codes import ExitCode
+from waiting import wait_until
 
 
 def test_node_parameters_give_every_node_the_whole_run(tmp_path: Path) -> None:
@@ -27,17 +29,46 @@ def test_node_parameters_give_every_node_the_whole_run(tmp_path: Path) -> None:
     assert "use_sim_time: true" in path.read_text()
 
 
+#: A child that ends on SIGINT (KeyboardInterrupt), and one that ignores SIGINT and SIGTERM;
+#: each says "ready" once it is so.
+SLEEPER = "import time; print('ready', flush=True); time.sleep(60)"
+STUBBORN = ("import signal, time\n"
+            "signal.signal(signal.SIGINT, signal.SIG_IGN)\nsignal.signal(signal.SIGTERM, signal.SIG_IGN)\n"
+            "print('ready', flush=True)\ntime.sleep(60)")
+
+
+def started(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, scripts: dict[str, str]) -> tuple[
+        launch.Launcher, list[launch.NodeProcess]]:
+    """A launcher whose nodes are ``python -c`` children, node ``name`` running ``scripts[name]``,
+    and those nodes, started."""
+    monkeypatch.setattr(launch, "node_command", lambda name, params_file: [sys.executable, "-c", scripts[name]])
+    (tmp_path / "logs").mkdir()
+    launcher = launch.Launcher(argparse.Namespace(out=tmp_path, domain=None))
+    return launcher, [launcher.start(name, tmp_path / "params.yaml") for name in scripts]
+
+
 @pytest.mark.integration
 def test_stopping_the_nodes_closes_their_logs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(launch, "node_command", lambda name, params_file: [sys.executable, "-c",
-                                                                           "import time; time.sleep(60)"])
-    args = argparse.Namespace(out=tmp_path, domain=None)
-    (tmp_path / "logs").mkdir()
-    launcher = launch.Launcher(args)
-    nodes = [launcher.start(name, tmp_path / "params.yaml") for name in ("vision", "supervisor")]
+    launcher, nodes = started(tmp_path, monkeypatch, {"vision": SLEEPER, "supervisor": SLEEPER})
     launcher.stop()
     assert all(node.process.returncode is not None for node in nodes)
     assert all(node.log_file.closed for node in nodes)
+
+
+@pytest.mark.integration
+def test_a_node_that_ignores_sigint_is_killed_after_the_stop_timeout_and_named(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(launch, "STOP_TIMEOUT", 1.0)
+    launcher, (vision, supervisor) = started(tmp_path, monkeypatch, {"vision": SLEEPER, "supervisor": STUBBORN})
+    wait_until(lambda: all("ready" in node.log.read_text() for node in (vision, supervisor)), 60,
+               "both children to be ready (one ignoring SIGINT)")
+    launcher.stop()
+    assert vision.process.returncode == -signal.SIGINT  # it ended on the SIGINT
+    assert supervisor.process.returncode == -signal.SIGKILL
+    said = capsys.readouterr().err
+    assert "node 'supervisor' did not end within 1 s of SIGINT; killed (SIGKILL)" in said
+    assert "vision" not in said
+    assert vision.log_file.closed and supervisor.log_file.closed
 
 
 @pytest.mark.integration
