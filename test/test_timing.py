@@ -246,8 +246,9 @@ def test_an_inbox_waits_for_the_frame_usable_at_a_step_and_gives_its_line(seed: 
                 inbox.add(j, lines[j])
                 arrived = j
         needed = max((j for j in due if j <= k - latency_steps), default=None)
-        assert inbox.ready_for(k) == (needed is None or arrived >= needed), k
-        if needed is not None and arrived >= needed:
+        ready = needed is None or arrived >= needed  # the oracle
+        assert inbox.ready_for(k) == ready, k
+        if needed is not None and ready:
             line, stamp = inbox.line_for(k)
             assert line is lines[needed] and stamp == needed * float(dt)
 
