@@ -7,9 +7,12 @@ import math
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
+from sensor_msgs.msg import Image
 
 from arms_cell.cell.metrics import CameraLineFigures
 from arms_cell.model.camera import PinholeCamera
+from arms_cell.nodes import convert
 from arms_cell.vision.guide_line import lateral_errors
 
 # A reference top line: y = 0.2 + (x − 0.4)², z = 0.35, on 0.25..0.55 m (ordered by x).
@@ -118,10 +121,6 @@ def test_camera_line_figures_of_a_passage_with_every_frame_missed() -> None:
 
 
 # --- sensor_msgs/Image and CameraInfo ---------------------------------------------------------
-
-convert = pytest.importorskip("arms_cell.nodes.convert")  # needs the ROS messages (env.sh)
-from builtin_interfaces.msg import Time  # noqa: E402  (installed with them)
-from sensor_msgs.msg import Image  # noqa: E402
 
 STAMP = Time(sec=12, nanosec=345_000_000)
 CAMERA = PinholeCamera(width=320, height=240, fov_y=60.0, near=0.05, far=2.0)
