@@ -9,7 +9,7 @@ PACKAGE = "arms_cell"
 # One console script per executable: ``ros2 run arms_cell <name>``.
 EXECUTABLES = {
     "model_check": "arms_cell.model.check:main",
-    "experiment": "arms_cell.cell.cli:main",
+    "experiment": "arms_cell.experiment:main",
     "sim": "arms_cell.nodes.sim:main",
     "vision": "arms_cell.nodes.vision:main",
     "cutting_controller": "arms_cell.nodes.controllers:cutting_main",

@@ -31,11 +31,10 @@ from pathlib import Path
 from typing import IO, Any
 
 from arms_cell.cell.bag_summary import summary_from_bag
-from arms_cell.cell.cli import print_summary, write_summary
+from arms_cell.cell.cli import print_summary, write_run_parameters, write_summary
 from arms_cell.cell.preflight import check_cell
 from arms_cell.config.cell import CellParams
 from arms_cell.config.cli import add_parameter_arguments, parameters_of
-from arms_cell.config.files import write_parameter_file
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.resources import PACKAGE_NAME
@@ -113,13 +112,9 @@ def node_command(name: str, params_file: Path) -> list[str]:
 def node_parameters(params: CellParams, out: Path) -> Path:
     """DIR/params.yaml: every parameter of the run, plus what the launcher sets (sim time, the
     nodes the sim waits for, the bag), for every node."""
-    path = out / "params.yaml"
-    values = params.values()
-    values["use_sim_time"] = True
-    values["lockstep.wait_for_nodes"] = [name for name in cell_nodes(params) if name != "sim"]  # the recorder too
-    values["recorder.output"] = str(out / "bag")
-    values["recorder.params_file"] = str(path)
-    return write_parameter_file(path, values, header=f"# Parameters of the cell run in {out} (every node).\n")
+    waited = [name for name in cell_nodes(params) if name != "sim"]  # the recorder too
+    return write_run_parameters(params, out, {"use_sim_time": True, "lockstep.wait_for_nodes": waited},
+                                header=f"# Parameters of the cell run in {out} (every node).\n")
 
 
 def node_environment(domain: int | None) -> dict[str, str]:

@@ -37,7 +37,7 @@ def runs(tmp_path_factory) -> dict[str, tuple[subprocess.CompletedProcess, dict]
     config = overlay(base, ONE_COARSE_PASSAGE)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     commands = {
-        "experiment": [sys.executable, "-m", "arms_cell.cell.cli"],
+        "experiment": [sys.executable, "-m", "arms_cell.experiment"],
         "cell": ["cell", "--domain", str(DOMAIN)],
     }
     results = {}

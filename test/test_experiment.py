@@ -103,7 +103,7 @@ def test_same_config_same_summary() -> None:
 def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     params = write_parameter_file(tmp_path / "short.yaml", {"run.max_sim_time": 1.5})  # one line changed
     result = subprocess.run(
-        [sys.executable, "-m", "arms_cell.cell.cli", "--experiment", "1", "--out", str(tmp_path / "out"),
+        [sys.executable, "-m", "arms_cell.experiment", "--experiment", "1", "--out", str(tmp_path / "out"),
          "--params-file", str(params)],
         capture_output=True, text=True, timeout=120,
     )
@@ -123,7 +123,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
 ])
 def test_experiment_runs_a_changed_tissue_with_the_substeps_and_mesh_it_needs(tmp_path, change, note) -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "arms_cell.cell.cli", "--out", str(tmp_path / "out"), "--set", change,
+        [sys.executable, "-m", "arms_cell.experiment", "--out", str(tmp_path / "out"), "--set", change,
          "--set", "run.max_sim_time=0.5"], capture_output=True, text=True, timeout=120)
     assert result.returncode == 1, result.stderr  # ran to run.max_sim_time, stably
     assert note in result.stdout, result.stdout
@@ -135,7 +135,7 @@ def test_experiment_runs_a_changed_tissue_with_the_substeps_and_mesh_it_needs(tm
 def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     params = write_parameter_file(tmp_path / "bad.yaml", {"pulling_controller.desired_force": -5.0})
     result = subprocess.run(
-        [sys.executable, "-m", "arms_cell.cell.cli", "--out", str(tmp_path / "o"), "--params-file", str(params)],
+        [sys.executable, "-m", "arms_cell.experiment", "--out", str(tmp_path / "o"), "--params-file", str(params)],
         capture_output=True, text=True, timeout=60,
     )
     assert result.returncode == 2

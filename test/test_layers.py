@@ -24,7 +24,7 @@ LAYERS: list[set[str]] = [
     {"report"},  # figures from bags
     {"study"},  # studies over many cells (SPEC, runs on Ray, table, report)
     {"nodes"},  # the rclpy nodes
-    {"launch"},  # the launcher
+    {"launch", "experiment"},  # the commands that compose the nodes' code: the launcher, the in-process run
 ]
 LAYER_OF = {name: index for index, names in enumerate(LAYERS) for name in names}
 #: Below the nodes nothing may import these (the core is plain Python over numpy/scipy/pinocchio).

@@ -1,23 +1,31 @@
-"""``experiment``: run the paper's experiment 1 or 2 in one process and write its summary.
-
-    experiment --experiment {1,2} --out DIR [--params-file FILE ...] [--set NAME=VALUE ...] [--gui]
-
-Writes DIR/summary.json (see README, "Outputs"); exits 0 when the muscles were separated,
-1 when the run ended without separation, 2 on a bad configuration.
-"""
+"""What both runners' commands (``experiment`` and ``cell``) write and print: the run's
+parameter file, its summary.json and the summary's lines."""
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
-from arms_cell.cell.preflight import check_cell
-from arms_cell.cell.runner import InProcessCell
-from arms_cell.config.cli import add_parameter_arguments, parameters_of
-from arms_cell.errors import ArmsCellError
-from arms_cell.exit_codes import ExitCode
+from arms_cell.config.cell import CellParams
+from arms_cell.config.files import write_parameter_file
+
+PARAMS_FILE = "params.yaml"
+BAG_DIRECTORY = "bag"
+
+
+def write_run_parameters(params: CellParams, out: Path, extra: Mapping[str, Any] | None = None,
+                         header: str = "") -> Path:
+    """DIR/params.yaml: every parameter of the run, the bag's directory and this file (which
+    the bag keeps in its metadata), and ``extra`` values, for every node (``/**``)."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / PARAMS_FILE
+    values = params.values()
+    values.update(extra or {})
+    values["recorder.output"] = str(out / BAG_DIRECTORY)
+    values["recorder.params_file"] = str(path)
+    return write_parameter_file(path, values, header=header or f"# Parameters of the run in {out}.\n")
 
 
 def write_summary(summary: dict, out: Path) -> Path:
@@ -38,32 +46,3 @@ def print_summary(summary: dict) -> None:
               f"error rms {p['tracking_error_rms_m'] * 1e3:.2f} mm max {p['tracking_error_max_m'] * 1e3:.2f} mm, "
               f"force {p['pulling_force_mean_n']:.1f} +- {p['pulling_force_std_n']:.1f} N, "
               f"pull dy {p['pulling_y_displacement_m'] * 1e3:.1f} mm")
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="experiment", description=__doc__.splitlines()[0])
-    parser.add_argument("--experiment", type=int, choices=(1, 2), default=2,
-                        help="1: guide line fixed at each passage's start; 2: online visual correction")
-    parser.add_argument("--out", type=Path, required=True, help="output folder")
-    add_parameter_arguments(parser)
-    parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
-    args = parser.parse_args(argv)
-    try:
-        params = parameters_of(args, args.experiment, node_name="experiment")
-        check_cell(params)
-        cell = InProcessCell(params, gui=args.gui or params.sim.gui)
-    except ArmsCellError as exc:
-        print(f"experiment: error: {exc}", file=sys.stderr)
-        return ExitCode.BAD_CONFIGURATION
-    print(f"experiment: {cell.scene.integration_note}")
-    summary = cell.run()
-    summary["params_files"] = list(args.params_file)
-    summary["params_set"] = list(args.assignments)
-    written = write_summary(summary, args.out)
-    print_summary(summary)
-    print(f"summary: {written}")
-    return ExitCode.SEPARATED if summary["separated"] else ExitCode.NOT_SEPARATED
-
-
-if __name__ == "__main__":
-    sys.exit(main())

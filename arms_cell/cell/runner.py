@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, StepSample, make_summary
+from arms_cell.cell.periods import Frame, Period, PeriodObserver
 from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask
 from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule, end_of_run
 from arms_cell.config.cell import ARM_NAMES, CAMERA_ARM, CellParams
@@ -47,10 +48,12 @@ class TickChannel:
 
 
 class InProcessCell:
-    """The whole cell in this process; :meth:`run` returns the summary."""
+    """The whole cell in this process; :meth:`run` returns the summary. An :attr:`observer`, if
+    set, is told of every period (:class:`~arms_cell.cell.periods.PeriodObserver`)."""
 
     def __init__(self, params: CellParams, gui: bool = False) -> None:
         self.params = params
+        self.observer: PeriodObserver | None = None
         self.scene = Scene(params, gui=gui)
         self.dt = self.scene.dt
         self.camera = Camera(params.camera)
@@ -88,8 +91,11 @@ class InProcessCell:
         self.supervisor.update(t, cut.tool_position, scene.tissue.n_intact, line, line_stamp)
         tick = self.ticks.send(k, self.supervisor)
         self.decisions.add(tick)
-        if self.schedule.due(k):
-            self.lines.add(k, self.capture(t, decision))
+        frame = self.capture(t, decision) if self.schedule.due(k) else None
+        if frame is not None:
+            self.lines.add(k, frame.line)
+        if self.observer is not None:
+            self.observer.period(self, Period(k, decision, torques, cutting, frame))
         valley = scene.valley_reading()
         sample = StepSample(
             t, tick, None if valley is None else valley.error, float(scene.wrench[:3] @ self.pulling.direction),
@@ -101,20 +107,20 @@ class InProcessCell:
         scene.step(torques, decision.passage)
         return sample
 
-    def capture(self, t: float, decision: SupervisorTick) -> np.ndarray | None:
-        """The camera's line at the current state, at the depth of ``decision``'s passage: from
-        the intact links' nodes, or from the rendered images and the camera's pose by forward
-        kinematics of the camera arm's joints (what the vision node computes from
+    def capture(self, t: float, decision: SupervisorTick) -> Frame:
+        """The camera's frame of the current state, its line at the depth of ``decision``'s
+        passage: from the intact links' nodes, or from the rendered images and the camera's pose
+        by forward kinematics of the camera arm's joints (what the vision node computes from
         /camera_arm/joint_states), measured against the true top line."""
         scene, ceiling = self.scene, decision.viewing_depth
         nodes = scene.tissue.intact_link_nodes()
         if self.camera_arm is None:
-            return self.camera.capture_links(t, nodes, ceiling)
+            return Frame(self.camera.capture_links(t, nodes, ceiling))
         rgb, depth = scene.render_camera()
         eye = scene.reading(CAMERA_ARM)  # its tool pose is the forward kinematics of its joints
         line = self.camera.capture_image(t, rgb, depth, eye.tool_rotation, eye.tool_position, ceiling)
         self.line_figures.add(decision.passage, line, self.camera.true_line(nodes, ceiling))
-        return line
+        return Frame(line, (rgb, depth))
 
     @property
     def finished(self) -> bool:

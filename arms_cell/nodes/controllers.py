@@ -13,7 +13,6 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Path
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
 
 from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask
 from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
@@ -23,11 +22,8 @@ from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
+from arms_cell.nodes.publications import CuttingPublications, effort_command
 from arms_cell.supervisor.segment_codec import SupervisorTick
-
-TRACKING_ERROR_PERIOD = 0.01  # s of sim time between tracking errors (100 Hz)
-PATH_COLOUR = (1.0, 0.85, 0.1, 1.0)  # the knife's planned path, in viewers
-PATH_WIDTH = 0.002  # m
 
 
 class ArmControllerNode(DrainingNode):
@@ -56,7 +52,7 @@ class ArmControllerNode(DrainingNode):
             msg = self.states.get(k)
             q, v = np.array(msg.position), np.array(msg.velocity)
             torque = self.control(k, q, v, self.decisions.used_at(k))
-            self.command_pub.publish(convert.joint_state(msg.header.stamp, [], effort=torque))
+            self.command_pub.publish(effort_command(msg.header.stamp, torque))
             self.next_step += 1
 
     def missing(self, step: int) -> list[Subscription]:
@@ -83,11 +79,9 @@ class CuttingControllerNode(ArmControllerNode):
         super().__init__("cutting_controller", "cutting_arm")
         self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest)
         self.lines = GuideLineInbox(camera_schedule(self.params))
-        self.error_pub = self.publisher(topics.TRACKING_ERROR)
-        self.path_pub = self.publisher(topics.DESIRED_PATH)
-        self.path_marker_pub = self.publisher(topics.DESIRED_PATH_MARKER)
-        self.shown_segment: tuple | None = None
-        self.error_every = max(1, int(round(TRACKING_ERROR_PERIOD / self.dt)))
+        self.outputs = CuttingPublications(self.dt)
+        self.pubs = {topic.name: self.publisher(topic)
+                     for topic in (topics.TRACKING_ERROR, topics.DESIRED_PATH, topics.DESIRED_PATH_MARKER)}
         self.line_input = self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
     def on_guide_line(self, msg: Path) -> None:
@@ -103,18 +97,8 @@ class CuttingControllerNode(ArmControllerNode):
         line, stamp = self.lines.line_for(step)
         t = step * self.dt
         command = self.task.command(t, q, v, tick, line, stamp)
-        stamp = convert.stamp_of_step(step, self.dt)
-        if step % self.error_every == 0:
-            self.error_pub.publish(convert.vector3_stamped(stamp, command.target.position - command.position))
-        key = (tick.segment.t0, tick.phase)
-        if key != self.shown_segment:
-            self.shown_segment = key
-            motion = tick.segment
-            times = np.linspace(motion.t0, motion.t_end, 50)
-            planned = np.array([motion.sample(s).position for s in times])
-            self.path_pub.publish(convert.path(stamp, planned))
-            self.path_marker_pub.publish(convert.marker(stamp, "desired_path", 0, Marker.LINE_STRIP, planned,
-                                                        PATH_COLOUR, width=PATH_WIDTH))
+        for name, msg in self.outputs.answer(step, command, tick):
+            self.pubs[name].publish(msg)
         return command.output.torque
 
 

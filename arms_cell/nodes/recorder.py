@@ -31,7 +31,6 @@ with code 2 (``ExitCode.BAD_CONFIGURATION``, as the cell's other nodes); so does
 from __future__ import annotations
 
 import signal
-import struct
 import sys
 import threading
 import time
@@ -45,6 +44,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
+from arms_cell.bag.cdr import leading_stamp_ns, leads_with_time
 from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
@@ -60,10 +60,6 @@ BATCH_S = 0.005  # messages gather this long between takes: fewer wake-ups, off 
 DRAIN_QUIET_S = 0.2  # after a signal: the queues count as empty after this long without data
 DRAIN_MAX_S = 5.0  # and the drain ends after this long in any case (ros2 launch escalates at 5 s)
 
-
-_STAMP = {0: struct.Struct(">iI"), 1: struct.Struct("<iI")}  # by CDR encapsulation byte 1
-_STAMP_OFFSET = 4  # after the 4-byte encapsulation header
-_TIME_TYPES = ("std_msgs/Header", "builtin_interfaces/Time")
 
 
 class Recorder(Node):
@@ -105,12 +101,11 @@ class Recorder(Node):
     def _subscribe(self, topic: str, cls: Any, depth: int) -> None:
         """Subscribe raw in the lean loop: each message taken is written at once."""
         write, now = self._writer.write, self.get_clock().now
-        stamped = _leads_with_time(cls)
+        stamped = leads_with_time(cls)
 
         def write_one(data: bytes) -> None:
             if stamped:
-                sec, nanosec = _STAMP[data[1]].unpack_from(data, _STAMP_OFFSET)
-                stamp = sec * 1_000_000_000 + nanosec
+                stamp = leading_stamp_ns(data)
                 write(topic, data, stamp if stamp > 0 else now().nanoseconds)
             else:
                 write(topic, data, now().nanoseconds)
@@ -146,11 +141,6 @@ def offered_qos(topic: str) -> dict[str, Any]:
     qos = qos_of(topic, LOCKSTEP_DEPTH)
     return {"history": qos.history, "depth": qos.depth, "reliability": qos.reliability, "durability": qos.durability}
 
-
-def _leads_with_time(cls: Any) -> bool:
-    """Whether the message's CDR bytes start with a time (its first field a header or a time)."""
-    first_type = next(iter(cls.get_fields_and_field_types().values()))
-    return first_type in _TIME_TYPES
 
 
 def main(args: list[str] | None = None) -> int:

@@ -18,30 +18,25 @@ import time
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.subscription import Subscription
-from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
-from arms_cell.cell.timing import camera_schedule, end_of_run
+from arms_cell.cell.timing import end_of_run
 from arms_cell.control.brake import brake_torque
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.ground_truth import LAYOUT_LABEL
 from arms_cell.interfaces.stamps import step_of_stamp
-from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
+from arms_cell.nodes.publications import SimPublications, sim_status
 from arms_cell.sim.scene import Scene
 
 #: Which node sends each arm's commands.
 COMMAND_SOURCES = {"cutting_arm": "cutting_controller", "pulling_arm": "pulling_controller",
                    "camera_arm": "camera_controller"}
-TABLE_FRAME = "table"
-TOOL_POSE_PERIOD = 0.01  # s of sim time between tool poses (100 Hz)
 
 
 class SimNode(DrainingNode):
@@ -51,27 +46,11 @@ class SimNode(DrainingNode):
         self.scene = Scene(self.params, gui=self.params.sim.gui)
         self.get_logger().info(self.scene.integration_note)
         self.dt = self.scene.dt
-        self.schedule = camera_schedule(self.params)
         self.arm_names = self.scene.arm_names
-        self.names = {arm: self.scene.models[arm].joint_names for arm in self.arm_names}
-        pub = self.publisher
-        self.clock_pub = pub(topics.CLOCK)
-        self.joint_pubs = {arm: pub(topics.ARM_JOINTS[arm]) for arm in self.arm_names}
-        self.pose_pubs = {arm: pub(topics.ARM_TOOL_POSES[arm]) for arm in self.arm_names}
-        self.wrench_pub = pub(topics.WRENCH)
-        self.truth_pub = pub(topics.GROUND_TRUTH)
-        self.events_pub = pub(topics.SIM_EVENTS)
-        self.nodes_pub = pub(topics.LINK_NODES)
-        self.camera = self.scene.view.camera if self.scene.view is not None else None  # the renderer's pinhole
-        if self.camera is not None:
-            self.image_pubs = [pub(topics.COLOR_IMAGE), pub(topics.DEPTH_IMAGE), pub(topics.CAMERA_INFO)]
-            self.optical_frame = f"camera_arm/{self.scene.models['camera_arm'].tool_frame}"
-        self.marker_pub = pub(topics.LINK_MARKERS)
-        self.status_pub = pub(topics.SIM_STATUS)
-        self.meat_pub = pub(topics.MEAT_MARKERS)
-        self.tf_pub = pub(topics.TF)
-        self.frames = {arm: ArmFrames(self.scene.models[arm], f"{arm}/") for arm in self.arm_names}
-        self.publish_fixed_frames()
+        self.outputs = SimPublications(self.params, self.scene)
+        self.pubs = {topic.name: self.publisher(topic) for topic in self.outputs.topics}
+        for name, msg in self.outputs.fixed():
+            self.pubs[name].publish(msg)
         self.command_inputs = {
             arm: self.subscribe(JointState, topics.ARM_COMMANDS[arm].name, lambda msg, a=arm: self.on_command(a, msg))
             for arm in self.arm_names}
@@ -84,22 +63,10 @@ class SimNode(DrainingNode):
         self.started = False
         self.discovered_at: float | None = None
         self.stopping = False
-        self.reset_periodic()
-        self.surfaces = {m: self.scene.tissue.surface_triangles(m) for m in ("A", "B")}  # fixed topology
-        self.pose_every = max(1, int(round(TOOL_POSE_PERIOD / self.dt)))
-        self.clock_every = max(1, int(round(self.params.sim.clock_period / self.dt)))
-        self.marker_every = max(1, int(round(self.params.sim.marker_period / self.dt)))
-        tf_period = self.params.sim.tf_period
-        self.tf_every = max(1, int(round(tf_period / self.dt))) if tf_period > 0 else None
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.05, self.watchdog, clock=steady)
-
-    def reset_periodic(self) -> None:
-        """The next steps with tool poses and markers are the current one; no event shown yet."""
-        self.next_marker_step = self.next_pose_step = self.next_tf_step = self.scene.step_index
-        self.events_shown = (0, 0, 0)
 
     # -- lockstep ---------------------------------------------------------------------------
     def watchdog(self) -> None:
@@ -165,7 +132,8 @@ class SimNode(DrainingNode):
         if end_of_run(k, self.decisions.used_at(k), self.params):
             self.paused = True
             self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
-            self.status_pub.publish(self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED))
+            ended = self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED)
+            self.pubs[topics.SIM_STATUS.name].publish(ended)
             return
         self.advance()
 
@@ -186,73 +154,11 @@ class SimNode(DrainingNode):
         self.scene.close()
 
     def publish_state(self) -> None:
-        """The state of the current step: first what the controllers wait on (joint states,
-        wrench), then the ground truth (the supervisor's, two periods ahead of its use), the
-        camera's input when a frame is due, then what only viewers and the recorder read."""
-        scene, k = self.scene, self.scene.step_index
-        stamp = convert.stamp_of_step(k, self.dt)
-        readings = {arm: scene.reading(arm) for arm in self.arm_names}
-        for arm, reading in readings.items():
-            self.joint_pubs[arm].publish(
-                convert.joint_state(stamp, self.names[arm], reading.q, reading.v, scene.applied_torque[arm]))
-        self.wrench_pub.publish(convert.wrench_stamped(stamp, scene.wrench))
-        self.truth_pub.publish(convert.float_array(scene.ground_truth().encode(), LAYOUT_LABEL))
-        if self.schedule.due(k):
-            self.nodes_pub.publish(convert.point_cloud(stamp, scene.tissue.intact_link_nodes()))
-            if self.camera is not None:
-                self.publish_images(stamp)
-        if k % self.clock_every == 0:
-            self.clock_pub.publish(ClockMsg(clock=stamp))
-        if k >= self.next_pose_step:
-            self.next_pose_step = k + self.pose_every
-            for arm, reading in readings.items():
-                self.pose_pubs[arm].publish(convert.pose_stamped(stamp, reading.tool_rotation, reading.tool_position))
-        if self.tf_every is not None and k >= self.next_tf_step:
-            self.next_tf_step = k + self.tf_every
-            self.tf_pub.publish(convert.tf_message(
-                stamp, [edge for arm, reading in readings.items() for edge in self.frames[arm].moving(reading.q)]))
-        self.publish_events(stamp)
-        if k >= self.next_marker_step:
-            self.next_marker_step = k + self.marker_every
-            tissue = scene.tissue
-            self.marker_pub.publish(convert.link_markers(stamp, tissue.link_endpoints(), tissue.intact))
-            if self.params.sim.meat_markers:
-                x = tissue.positions
-                self.meat_pub.publish(convert.meat_markers(
-                    stamp, {muscle: x[triangles] for muscle, triangles in self.surfaces.items()}))
-            self.status_pub.publish(self.status(stamp))
+        """The state of the current step (:meth:`SimPublications.state`), each message as soon
+        as it is built: what the controllers wait on first."""
+        for name, msg in self.outputs.state(self.scene, self.scene.render_camera, self.status):
+            self.pubs[name].publish(msg)
         self.waiting_since = time.monotonic()
-
-    def publish_fixed_frames(self) -> None:
-        """Once, latched: /tf_static (world -> table top centre, world -> each arm's base) and
-        each arm's robot description."""
-        table = FrameTransform(WORLD_FRAME, TABLE_FRAME, np.eye(3),  # the table's top centre
-                               np.array([*self.params.sim.table_center_xy, self.params.tissue.geometry.table_height]))
-        edges = [table] + [self.frames[arm].static() for arm in self.arm_names]
-        descriptions = {arm: topics.ARM_DESCRIPTIONS[arm] for arm in self.arm_names}
-        self.latched_pubs = {topic.name: self.publisher(topic) for topic in (topics.TF_STATIC, *descriptions.values())}
-        self.latched_pubs[topics.TF_STATIC.name].publish(convert.tf_message(convert.stamp_of_step(0, self.dt), edges))
-        for arm, topic in descriptions.items():
-            self.latched_pubs[topic.name].publish(String(data=self.frames[arm].description()))
-
-    def publish_images(self, stamp) -> None:
-        """The eye-in-hand camera's colour and depth images of the current state, and its intrinsics."""
-        rgb, depth = self.scene.render_camera()
-        color_pub, depth_pub, info_pub = self.image_pubs
-        color_pub.publish(convert.image(stamp, self.optical_frame, rgb))
-        depth_pub.publish(convert.image(stamp, self.optical_frame, depth))
-        info_pub.publish(convert.camera_info(stamp, self.optical_frame, self.camera))
-
-    def publish_events(self, stamp) -> None:
-        """The cut, break and damage events logged since the last state, one status each."""
-        tissue = self.scene.tissue
-        logs = (tissue.cut_events, tissue.break_events, tissue.damage.events)
-        shown = self.events_shown
-        if all(len(log) == n for log, n in zip(logs, shown)):
-            return
-        cuts, breaks, damage = (log[n:] for log, n in zip(logs, shown))
-        self.events_shown = tuple(len(log) for log in logs)
-        self.events_pub.publish(convert.diagnostic_array(stamp, convert.event_statuses(cuts, breaks, damage)))
 
     # -- safe stop, services ----------------------------------------------------------------
     def safe_stop(self) -> None:
@@ -279,7 +185,7 @@ class SimNode(DrainingNode):
         self.scene.close()
         self.scene = Scene(self.params, gui=self.params.sim.gui)
         self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
-        self.reset_periodic()
+        self.outputs.reset(self.scene.step_index)
         response.success, response.message = True, "reset to t = 0"
         if self.started:
             self.publish_state()
@@ -295,19 +201,8 @@ class SimNode(DrainingNode):
         return response
 
     def status(self, stamp, message: str = "running") -> object:
-        """/sim/status: the run's counters and the real-time factor since the first state;
-        ``message`` is "running", or ``topics.RUN_ENDED`` once the run is over."""
-        tissue = self.scene.tissue
-        wall = max(time.monotonic() - self.wall_start, 1e-9)
-        values = {
-            "step": self.scene.step_index, "sim_time_s": f"{self.scene.time:.3f}",
-            "links_intact": tissue.n_intact, "links_total": tissue.n_links,
-            "muscle_damage": tissue.damage.count(), "rejected_commands": self.gate.rejected,
-            "torque_clamps_cutting_arm": self.scene.arms["cutting_arm"].guard.clamp_count,
-            "torque_clamps_pulling_arm": self.scene.arms["pulling_arm"].guard.clamp_count,
-            "real_time_factor": f"{self.scene.time / wall:.3f}",
-        }
-        return convert.diagnostic_array(stamp, [convert.diagnostic_status("arms_cell/sim", message, values)])
+        """/sim/status (:func:`sim_status`), its real-time factor since the first state."""
+        return sim_status(self.scene, stamp, self.gate.rejected, time.monotonic() - self.wall_start, message)
 
 
 def main(args: list[str] | None = None) -> None:

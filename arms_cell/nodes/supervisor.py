@@ -7,7 +7,6 @@ and at 2 Hz of sim time. The run is over when the phase is ``done`` (separated) 
 from __future__ import annotations
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Path
 from rclpy.subscription import Subscription
 from std_msgs.msg import Float64MultiArray
@@ -20,10 +19,8 @@ from arms_cell.model.arms import load_arm
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.supervisor.passages import Phase, Supervisor, knife_reach
-from arms_cell.supervisor.segment_codec import LAYOUT_LABEL, encode_decision
-
-STATE_PERIOD = 0.5  # s of sim time between state reports
+from arms_cell.nodes.publications import SupervisorPublications
+from arms_cell.supervisor.passages import Supervisor, knife_reach
 
 
 class SupervisorNode(DrainingNode):
@@ -40,11 +37,9 @@ class SupervisorNode(DrainingNode):
         self.knife: StepHistory[np.ndarray] = StepHistory()
         self.intact: StepHistory[int] = StepHistory()
         self.next_step = 0
-        self.reported: tuple | None = None
         self.logged: tuple | None = None
-        self.next_report = 0.0
-        self.segment_pub = self.publisher(topics.SEGMENT)
-        self.state_pub = self.publisher(topics.SUPERVISOR_STATE)
+        self.outputs = SupervisorPublications(self.dt)
+        self.pubs = {topic.name: self.publisher(topic) for topic in (topics.SEGMENT, topics.SUPERVISOR_STATE)}
         self.truth_input = self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth)
         self.line_input = self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
@@ -75,26 +70,18 @@ class SupervisorNode(DrainingNode):
             line, stamp = self.lines.line_for(k)
             sup = self.supervisor
             sup.update(t, self.knife.get(k), self.intact.get(k), line, stamp)
-            self.segment_pub.publish(convert.float_array(encode_decision(k, sup), LAYOUT_LABEL))
-            self.report(k, t)
+            for name, msg in self.outputs.decision(k, sup, self.intact.get(k)):
+                self.pubs[name].publish(msg)
+            self.log_change(k)
             self.next_step += 1
 
-    def report(self, step: int, t: float) -> None:
-        sup = self.supervisor
-        passage = sup.passage_index
-        depth = sup.depth_of(passage) if passage > 0 else 0.0
-        key = (sup.phase, passage)
-        if key == self.reported and t < self.next_report:
-            return
-        self.reported, self.next_report = key, t + STATE_PERIOD
-        level = DiagnosticStatus.ERROR if sup.phase is Phase.FAILED else DiagnosticStatus.OK
-        values = {"step": step, "sim_time_s": f"{t:.3f}", "phase": sup.phase.value, "passage": passage,
-                  "depth_m": depth, "links_intact": self.intact.get(step), "failure": sup.failure}
-        status = convert.diagnostic_status("arms_cell/supervisor", sup.phase.value, values, level)
-        self.state_pub.publish(convert.diagnostic_array(convert.stamp_of_step(step, self.dt), [status]))
+    def log_change(self, step: int) -> None:
+        """Log the phase and passage whenever either changes (at the decision of ``step``)."""
+        sup, t = self.supervisor, step * self.dt
+        key = (sup.phase, sup.passage_index)
         if key != self.logged:
             self.logged = key
-            self.get_logger().info(f"t = {t:.3f} s: {sup.phase.value}, passage {passage}, "
+            self.get_logger().info(f"t = {t:.3f} s: {sup.phase.value}, passage {sup.passage_index}, "
                                    f"{self.intact.get(step)} links intact {sup.failure}")
 
 

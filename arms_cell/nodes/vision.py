@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import Image, JointState, PointCloud2
-from visualization_msgs.msg import Marker
 
 from arms_cell.cell.timing import StepHistory, camera_schedule
 from arms_cell.model.arms import load_arm
@@ -24,10 +23,8 @@ from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
+from arms_cell.nodes.publications import guide_line
 from arms_cell.vision.camera import Camera
-
-LINE_COLOUR = (0.1, 0.5, 1.0, 1.0)  # the guide line seen, in viewers
-LINE_WIDTH = 0.002  # m
 
 
 class VisionNode(DrainingNode):
@@ -38,8 +35,7 @@ class VisionNode(DrainingNode):
         self.camera = Camera(self.params.camera)
         self.snapshots: StepHistory[np.ndarray] = StepHistory(keep=64)
         self.pending: list[int] = []
-        self.line_pub = self.publisher(topics.GUIDE_LINE)
-        self.marker_pub = self.publisher(topics.GUIDE_LINE_MARKER)
+        self.pubs = {topic.name: self.publisher(topic) for topic in (topics.GUIDE_LINE, topics.GUIDE_LINE_MARKER)}
         self.from_images = self.params.vision.source == "camera"
         if self.from_images:
             self.schedule = camera_schedule(self.params)
@@ -109,10 +105,8 @@ class VisionNode(DrainingNode):
             line = self.capture(step)
             if line is None:
                 self.get_logger().info(f"no guide line at step {step}", throttle_duration_sec=2.0)
-            stamp = convert.stamp_of_step(step, self.dt)
-            self.line_pub.publish(convert.path(stamp, line))
-            self.marker_pub.publish(convert.marker(stamp, "guide_line", 0, Marker.LINE_STRIP, line, LINE_COLOUR,
-                                                   width=LINE_WIDTH))
+            for name, msg in guide_line(step, self.dt, line):
+                self.pubs[name].publish(msg)
 
 
 def main(args: list[str] | None = None) -> None:
