@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 from arms_cell.control.brake import brake_torque
-from arms_cell.control.cartesian import HoldTarget, damped_pinv
+from arms_cell.control.cartesian import HoldTarget, joint_torque
 from arms_cell.config import CellParams
 from arms_cell.control.computed_torque import ComputedTorqueController, PredictiveCorrection, guide_y_at
 from arms_cell.control.impedance import ImpedanceController
@@ -18,6 +18,11 @@ from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.model.arms import load_arm
 
 DT = 1e-3
+
+
+def damped_pinv(jacobian: np.ndarray, damping: float) -> np.ndarray:
+    """J+ = J^T (J J^T + damping^2 I)^-1."""
+    return jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping**2 * np.eye(jacobian.shape[0]))
 
 
 @pytest.fixture(scope="module")
@@ -117,6 +122,30 @@ def test_the_brake_decelerates_every_joint_at_the_same_rate(cell_params, with_wr
         speeds.append(np.abs(v).max())
     # 0.5 s at 20 1/s: exp(-10), within the Euler step's error
     assert speeds[-1] < 1e-4 * speeds[0] and all(b <= a for a, b in zip(speeds, speeds[1:]))
+
+
+@pytest.mark.parametrize("with_wrench", [False, True])
+def test_joint_torque_is_eqs_16_17_as_written(cell_params, with_wrench) -> None:
+    """w = J+ w_x + (I - J+ J) Z with J+ formed, tau = A w + H (+ J^T h), clamped: what the
+    one-solve form computes, to rounding."""
+    model = load_arm(cell_params.cutting_arm)
+    gains = dataclasses.replace(cell_params.cutting_controller, null_stiffness=5.0, pinv_damping=0.05)
+    rng = np.random.default_rng(8)
+    q_rest = np.array(cell_params.cutting_arm.initial_posture)
+    for _ in range(10):
+        q, v, w_x = q_rest + rng.uniform(-0.5, 0.5, 7), rng.uniform(-1.0, 1.0, 7), rng.normal(0.0, 5.0, 6)
+        h = rng.normal(0.0, 50.0, 6) if with_wrench else None
+        state = model.state(q, v)
+        jac_pinv = damped_pinv(state.jacobian, gains.pinv_damping)
+        secondary = -gains.null_damping * v + gains.null_stiffness * (q_rest - q)
+        w = jac_pinv @ w_x + (np.eye(7) - jac_pinv @ state.jacobian) @ secondary
+        tau = state.mass_matrix @ w + state.nonlinear + (state.jacobian.T @ h if with_wrench else 0.0)
+        limit = np.full(7, 0.5 * np.median(np.abs(tau)))  # some joints clamped
+        out = joint_torque(state, q, v, w_x, gains, q_rest, limit, wrench=h)
+        np.testing.assert_allclose(out.joint_acceleration, w, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(out.torque, np.clip(tau, -limit, limit), rtol=1e-10, atol=1e-10)
+        assert out.saturated
+        assert not joint_torque(state, q, v, w_x, gains, q_rest, 2 * np.abs(tau), wrench=h).saturated
 
 
 def test_predictor_on_a_line_moving_at_constant_speed_has_zero_lag() -> None:

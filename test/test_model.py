@@ -101,6 +101,24 @@ def test_jdot_qdot_matches_finite_differences(arms: dict[str, ArmModel]) -> None
         np.testing.assert_allclose(state.jacobian, model.jacobian(q), atol=1e-12)
 
 
+def test_state_is_one_pass_of_the_separate_terms_and_is_kept_for_the_same_state(arms: dict[str, ArmModel]) -> None:
+    model = arms["cutting"]
+    rng = np.random.default_rng(9)
+    for q in random_postures(model, 10, seed=10):
+        v = rng.uniform(-1.0, 1.0, model.dof)
+        state = model.state(q, v)
+        rotation, position = model.tool_pose(q)
+        np.testing.assert_allclose(state.rotation, rotation, atol=1e-15)
+        np.testing.assert_allclose(state.position, position, atol=1e-15)
+        np.testing.assert_allclose(state.mass_matrix, model.mass_matrix(q), atol=1e-13)
+        np.testing.assert_array_equal(state.mass_matrix, state.mass_matrix.T)
+        np.testing.assert_allclose(state.nonlinear, model.nonlinear_effects(q, v), atol=1e-12)
+        np.testing.assert_allclose(state.twist, model.jacobian(q) @ v, atol=1e-14)
+        assert model.state(q.copy(), v.copy()) is state  # the same (q, q_dot): the kept state
+        other = model.state(q, v + 1e-9)
+        assert other is not state and not np.array_equal(other.nonlinear, state.nonlinear)
+
+
 def test_rnea_equals_a_qddot_plus_h(arms: dict[str, ArmModel]) -> None:
     model = arms["cutting"]
     rng = np.random.default_rng(4)

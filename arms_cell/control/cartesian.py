@@ -53,11 +53,6 @@ def twist_error(target: CartesianTarget, state: ArmState) -> np.ndarray:
     return np.concatenate([target.velocity, target.omega]) - state.twist
 
 
-def damped_pinv(jacobian: np.ndarray, damping: float) -> np.ndarray:
-    """J+ = J^T (J J^T + damping^2 I)^-1: the pseudo-inverse, regularised near singularities."""
-    return jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping**2 * np.eye(jacobian.shape[0]))
-
-
 @dataclass
 class TorqueOutput:
     """A torque command and what happened on the way."""
@@ -77,12 +72,18 @@ def joint_torque(
     effort_limit: np.ndarray,
     wrench: np.ndarray | None = None,
 ) -> TorqueOutput:
-    """Eqs. (16)-(17): w = J+ w_x + P Z, tau = A w + H (+ J^T h), clamped to +-effort_limit."""
+    """Eqs. (16)-(17): w = J+ w_x + P Z, tau = A w + H (+ J^T h), clamped to +-effort_limit.
+
+    J+ = J^T (J J^T + lambda^2 I)^-1 (lambda = ``pinv_damping``: the pseudo-inverse, regularised
+    near singularities), P = I - J+ J, Z = -null_damping q_dot + null_stiffness (q_rest - q).
+    Since J+ w_x + (I - J+ J) Z = Z + J+ (w_x - J Z), w is computed as
+    w = Z + J^T y with (J J^T + lambda^2 I) y = w_x - J Z: one 6x6 solve, no J+ or P formed.
+    """
     jac = state.jacobian
-    jac_pinv = damped_pinv(jac, gains.pinv_damping)
-    projector = np.eye(jac.shape[1]) - jac_pinv @ jac
-    secondary = -gains.null_damping * v + gains.null_stiffness * (q_rest - q)
-    w = jac_pinv @ w_x + projector @ secondary
+    secondary = gains.null_stiffness * (q_rest - q) - gains.null_damping * v
+    gram = jac @ jac.T
+    gram[np.diag_indices_from(gram)] += gains.pinv_damping**2
+    w = secondary + jac.T @ np.linalg.solve(gram, w_x - jac @ secondary)
     tau = state.mass_matrix @ w + state.nonlinear
     if wrench is not None:
         tau = tau + jac.T @ wrench

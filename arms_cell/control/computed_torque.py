@@ -46,6 +46,11 @@ class PredictiveCorrection:
     covers the knife any more (the passage's end), Δy holds the value it has there and the
     feed-forward stops, rather than extrapolating the fit. |Δy| ≤ ``bound`` (m); when the bound
     binds, the feed-forward is dropped.
+
+    The fit changes only with the measurements: it is made once per line, as
+    δ ≈ b0 + b1 u + b2 u² in u = t_j − t_n (t_n the newest stamp), and shifted to the time of
+    each prediction, e = min(t, t_n + horizon) − t_n: c0 = b0 + b1 e + b2 e², c1 = b1 + 2 b2 e,
+    c2 = b2 (the same least-squares polynomial, expanded about another time).
     """
 
     def __init__(self, window: float, horizon: float, bound: float) -> None:
@@ -54,6 +59,7 @@ class PredictiveCorrection:
         self.bound = bound
         self._stamps: list[float] = []
         self._deltas: list[float] = []
+        self._fit = (0.0, 0.0, 0.0)  # (b0, b1, b2): m, m/s, m/s²
 
     def reset(self) -> None:
         """Forget every measurement (between passages)."""
@@ -73,20 +79,23 @@ class PredictiveCorrection:
         self._deltas.append(float(delta))
         while self._stamps[0] < stamp - self.window:
             del self._stamps[0], self._deltas[0]
+        u = np.asarray(self._stamps) - self._stamps[-1]
+        degree = min(2, u.size - 1)
+        coeffs = np.polynomial.polynomial.polyfit(u, self._deltas, degree) if degree > 0 else [self._deltas[0]]
+        b = [0.0, 0.0, 0.0]
+        b[:len(coeffs)] = (float(c) for c in coeffs)
+        self._fit = (b[0], b[1], b[2])
 
     def predict(self, t: float) -> tuple[float, float, float]:
         """(Δy, Δẏ, Δÿ) at time ``t`` (s): m, m/s, m/s²; zeros before any measurement."""
         if not self._stamps:
             return 0.0, 0.0, 0.0
-        held = t > self.last_stamp + self.horizon
-        tau = np.asarray(self._stamps) - min(t, self.last_stamp + self.horizon)
-        degree = min(2, tau.size - 1)
-        coeffs = np.polynomial.polynomial.polyfit(tau, self._deltas, degree) if degree > 0 else [self._deltas[0]]
-        c = np.zeros(3)
-        c[:len(coeffs)] = coeffs
-        if held or abs(c[0]) > self.bound:
-            return float(np.clip(c[0], -self.bound, self.bound)), 0.0, 0.0
-        return float(c[0]), float(c[1]), float(2.0 * c[2])
+        e = min(t - self.last_stamp, self.horizon)
+        b0, b1, b2 = self._fit
+        delta = b0 + (b1 + b2 * e) * e
+        if e < t - self.last_stamp or abs(delta) > self.bound:
+            return min(max(delta, -self.bound), self.bound), 0.0, 0.0
+        return delta, b1 + 2.0 * b2 * e, 2.0 * b2
 
 
 def guide_y_at(guide_line: np.ndarray, x: float, z: float | None = None, band: float = np.inf,
@@ -117,6 +126,7 @@ class CartesianComputedTorque:
         self.model = model
         self.params = params
         self.q_rest = np.asarray(q_rest, dtype=float)
+        self.kp, self.kd = params.kp, params.kd  # diagonal K_p (1/s^2), K_d (1/s) of eq. (15)
         self.saturation_count = 0
 
     def torque(self, q: np.ndarray, v: np.ndarray, target: CartesianTarget, state: ArmState | None = None) -> TorqueOutput:
@@ -124,8 +134,8 @@ class CartesianComputedTorque:
         state = state if state is not None else self.model.state(q, v)
         w_x = (
             np.concatenate([target.acceleration, target.alpha])
-            + self.params.kd * twist_error(target, state)
-            + self.params.kp * pose_error(target, state)
+            + self.kd * twist_error(target, state)
+            + self.kp * pose_error(target, state)
             - state.jdot_qdot
         )
         out = joint_torque(state, q, v, w_x, self.params, self.q_rest, self.model.limits.effort)

@@ -35,22 +35,26 @@ class ImpedanceController:
         self.q_rest = np.asarray(q_rest, dtype=float)
         self.pulling = False
         self.saturation_count = 0
-
-    def desired_wrench(self) -> np.ndarray:
-        """h^d: the set force along the pulling direction while pulling, zero moment."""
-        force = self.params.desired_force * self.direction if self.pulling else np.zeros(3)
-        return np.concatenate([force, np.zeros(3)])
+        self._set_force = params.desired_force * self.direction  # h^d while pulling (zero moment), N
 
     def restoring_wrench(self, delta_x: np.ndarray) -> np.ndarray:
-        """K Delta x: stiff across the pull, free along it up to ``max_travel`` (then the stop)."""
+        """K Delta x: stiff across the pull, free along it up to ``max_travel`` (then the stop).
+
+        With u the pulling direction, a = u . Delta p (> 0 when the tool is behind the
+        reference) and o = min(0, a + max_travel) (< 0 once past max_travel), the force is
+        K (Delta p - a u) + K_stop o u, plus K a u when not pulling (stiff along u too); the
+        moment is K_rot Delta theta.
+        """
+        p = self.params
         u = self.direction
-        along = float(u @ delta_x[:3])  # > 0 when the tool is behind the reference
-        across = delta_x[:3] - along * u
-        overshoot = min(0.0, along + self.params.max_travel)  # < 0 once past max_travel
-        force = self.params.stiffness * across + self.params.travel_stiffness * overshoot * u
-        if not self.pulling:
-            force = force + self.params.stiffness * along * u
-        return np.concatenate([force, self.params.rotation_stiffness * delta_x[3:]])
+        dx, dy, dz = delta_x[:3].tolist()
+        along = u[0] * dx + u[1] * dy + u[2] * dz
+        overshoot = min(0.0, along + p.max_travel)
+        k_along = p.travel_stiffness * overshoot - (p.stiffness * along if self.pulling else 0.0)
+        wrench = np.empty(6)
+        wrench[:3] = p.stiffness * delta_x[:3] + k_along * u
+        wrench[3:] = p.rotation_stiffness * delta_x[3:]
+        return wrench
 
     def torque(
         self,
@@ -63,13 +67,10 @@ class ImpedanceController:
         """tau from (q, q_dot), the reference pose and the measured wrench h (6,)."""
         state = state if state is not None else self.model.state(q, v)
         h = np.asarray(measured_wrench, dtype=float)
-        delta_h = self.desired_wrench() - h
-        delta_h[3:] = 0.0  # the attachment transmits a force only
-        impedance = (
-            self.damping * twist_error(reference, state)
-            + self.restoring_wrench(pose_error(reference, state))
-            + self.params.force_gain * delta_h
-        )
+        impedance = self.damping * twist_error(reference, state) + self.restoring_wrench(pose_error(reference, state))
+        # + k_f Delta h, Delta h = h^d - h, h^d the set force while pulling (else 0): force only,
+        # the attachment transmits no moment
+        impedance[:3] += self.params.force_gain * ((self._set_force if self.pulling else 0.0) - h[:3])
         w_x = (
             np.concatenate([reference.acceleration, reference.alpha])
             + impedance / self.inertia

@@ -158,6 +158,11 @@ class PassageTrajectory:
         return self._length
 
     @property
+    def direction(self) -> float:
+        """d = ±1, the sign of x_end − x_start (the knife's travel in x)."""
+        return self._direction
+
+    @property
     def depth(self) -> float:
         """Passage height z^d (m)."""
         return self._depth

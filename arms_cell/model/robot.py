@@ -38,7 +38,8 @@ class JointLimits:
 
 @dataclass(frozen=True)
 class ArmState:
-    """Everything a Cartesian controller needs at one (q, q_dot), computed in one pass."""
+    """Everything a Cartesian controller needs at one (q, q_dot), computed in one pass (its
+    arrays are not to be modified: :meth:`ArmModel.state` hands the same state out again)."""
 
     rotation: np.ndarray  # (3, 3) tool orientation in the world
     position: np.ndarray  # (3,) tool point in the world, m
@@ -100,6 +101,11 @@ class ArmModel:
             effort=model.effortLimit.copy(),
         )
         self.joint_names = [model.names[i] for i in range(1, model.njoints)]
+        rows, columns = np.tril_indices(model.nv, -1)
+        self._lower = rows * model.nv + columns  # flat indices of the strict lower triangle
+        self._lower_mirror = columns * model.nv + rows  # and of their mirrors above the diagonal
+        self._state_key: bytes | None = None
+        self._state: ArmState | None = None
 
     @property
     def dof(self) -> int:
@@ -170,8 +176,7 @@ class ArmModel:
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia matrix A(q) (kg m^2), symmetric."""
-        upper = pin.crba(self.model, self.data, np.asarray(q, dtype=float))
-        return np.triu(upper) + np.triu(upper, 1).T
+        return self._symmetric(pin.crba(self.model, self.data, np.asarray(q, dtype=float)))
 
     def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """H(q, q_dot): Coriolis, centrifugal and gravity torques (N m)."""
@@ -195,21 +200,39 @@ class ArmModel:
         return tau
 
     def state(self, q: np.ndarray, v: np.ndarray) -> ArmState:
-        """Pose, Jacobian, J_dot q_dot, A and H at (q, q_dot) in one kinematic pass."""
+        """Pose, Jacobian, J_dot q_dot, A and H at (q, q_dot) in one pass of pinocchio's
+        ``computeAllTerms`` (forward kinematics at q_ddot = 0, the joint Jacobians, CRBA and
+        H = RNEA(q, q_dot, 0)).
+
+        The last state is kept: called again with the same (q, q_dot), bit for bit (the scene's
+        read-back and the controller answering it, within one period), it returns the same
+        :class:`ArmState` (its arrays are shared: read them, never write into them).
+        """
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        key = q.tobytes() + v.tobytes()
+        if key == self._state_key:
+            return self._state
         model, data = self.model, self.data
-        pin.forwardKinematics(model, data, q, v, np.zeros_like(v))
-        pin.updateFramePlacements(model, data)
-        pin.computeJointJacobians(model, data, q)
+        pin.computeAllTerms(model, data, q, v)
+        pin.updateFramePlacement(model, data, self.tool_id)
         jac = pin.getFrameJacobian(model, data, self.tool_id, WORLD_ALIGNED).copy()
-        bias = pin.getFrameClassicalAcceleration(model, data, self.tool_id, WORLD_ALIGNED).vector.copy()
         placement = data.oMf[self.tool_id]
-        return ArmState(
+        state = ArmState(
             rotation=placement.rotation.copy(),
             position=placement.translation.copy(),
             jacobian=jac,
-            jdot_qdot=bias,
-            mass_matrix=self.mass_matrix(q),
-            nonlinear=self.nonlinear_effects(q, v),
+            jdot_qdot=pin.getFrameClassicalAcceleration(model, data, self.tool_id, WORLD_ALIGNED).vector.copy(),
+            mass_matrix=self._symmetric(data.M),
+            nonlinear=data.nle.copy(),
             twist=jac @ v,
         )
+        self._state_key, self._state = key, state
+        return state
+
+    def _symmetric(self, upper: np.ndarray) -> np.ndarray:
+        """The symmetric matrix whose upper triangle (diagonal included) is ``upper``'s (a copy):
+        pinocchio's CRBA fills only the upper triangle of A."""
+        full = np.array(upper, order="C")
+        flat = full.reshape(-1)  # a view of the C-ordered copy
+        flat[self._lower] = flat[self._lower_mirror]
+        return full

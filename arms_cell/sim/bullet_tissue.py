@@ -48,12 +48,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.config.tissue import TissueParams
 from arms_cell.errors import ConfigError
 from arms_cell.sim._kernels import restraint_forces, spring_forces_numpy
+from arms_cell.sim.bullet import BulletClient, pybullet
 from arms_cell.sim.lattice import SHEAR_PER_YOUNG, resolve_mesh
 from arms_cell.sim.tet_mesh import grid_mesh, write_vtk
 from arms_cell.sim.tissue_model import TissueDivergedError, TissueModel, as_vector3

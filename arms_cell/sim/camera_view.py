@@ -18,11 +18,10 @@ Flat shading: every triangle gets its own three vertices with its face normal.
 from __future__ import annotations
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.interfaces.appearance import APONEUROSIS_RGBA, MUSCLE_RGBA
 from arms_cell.model.camera import PinholeCamera
+from arms_cell.sim.bullet import BulletClient, pybullet
 from arms_cell.sim.tissue_model import TissueModel
 
 #: Height of the drawn membrane above its links' nodes, m.

@@ -30,6 +30,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 def links_cut_at(tip: np.ndarray, a1: np.ndarray, a2: np.ndarray, tolerance: float,
@@ -38,29 +39,63 @@ def links_cut_at(tip: np.ndarray, a1: np.ndarray, a2: np.ndarray, tolerance: flo
 
     (6) is evaluated squared, cross² < d² |a2 − a1|²_xy, which needs no division.
     """
-    p = np.asarray(tip, dtype=float)[..., None, :]
-    low = np.minimum(a1, a2)
-    high = np.maximum(a1, a2)
-    inside = (p[..., 2] <= low[:, 2] + edge_allowance) & ((low[:, :2] - tolerance <= p[..., :2])
-                                         & (p[..., :2] <= high[:, :2] + tolerance)).all(axis=-1)
-    segment = a2[:, :2] - a1[:, :2]
-    relative = p[..., :2] - a1[:, :2]
-    cross = segment[:, 0] * relative[..., 1] - segment[:, 1] * relative[..., 0]
-    length2 = np.maximum(np.einsum("ij,ij->i", segment, segment), 1e-24)
-    return inside & (cross * cross < tolerance * tolerance * length2)
+    tips = np.asarray(tip, dtype=float)
+    a1, a2 = np.asarray(a1, dtype=float), np.asarray(a2, dtype=float)
+    hit = _cut_at_tips(tips.reshape(-1, 3), a1, a2, float(tolerance), float(edge_allowance))
+    return hit.reshape(*tips.shape[:-1], a1.shape[0])
 
 
 def links_cut_along(start: np.ndarray, end: np.ndarray, a1: np.ndarray, a2: np.ndarray,
                     tolerance: float, edge_allowance: float = 0.0) -> np.ndarray:
-    """Links cut while the tip moved from ``start`` to ``end`` (swept test, see module doc) -> bool (L,)."""
-    start = np.asarray(start, dtype=float)
-    end = np.asarray(end, dtype=float)
-    path = end - start
-    samples = max(1, math.ceil(math.sqrt(float(path @ path)) / (0.5 * tolerance)))
-    if samples == 1:
-        return links_cut_at(end, a1, a2, tolerance, edge_allowance)
-    fractions = np.arange(1, samples + 1, dtype=float)[:, None] / samples
-    return links_cut_at(start + fractions * path, a1, a2, tolerance, edge_allowance).any(axis=0)
+    """Links cut while the tip moved from ``start`` to ``end`` (swept test, see module doc) -> bool (L,).
+
+    The samples are start + (k / n) (end − start), k = 1 … n, n = max(1, ceil(|end − start| / (d/2))).
+    """
+    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    return _cut_along(start, end, np.asarray(a1, dtype=float), np.asarray(a2, dtype=float), float(tolerance),
+                      float(edge_allowance))
+
+
+@njit(cache=True)
+def _cut(px: float, py: float, pz: float, a1: np.ndarray, a2: np.ndarray, j: int, tolerance: float,
+         edge_allowance: float) -> bool:
+    """Conditions (3)–(6) for the tip (px, py, pz) and link j."""
+    x1, y1, z1, x2, y2, z2 = a1[j, 0], a1[j, 1], a1[j, 2], a2[j, 0], a2[j, 1], a2[j, 2]
+    if not (pz <= min(z1, z2) + edge_allowance
+            and min(x1, x2) - tolerance <= px <= max(x1, x2) + tolerance
+            and min(y1, y2) - tolerance <= py <= max(y1, y2) + tolerance):
+        return False
+    sx, sy = x2 - x1, y2 - y1
+    cross = sx * (py - y1) - sy * (px - x1)
+    return cross * cross < tolerance * tolerance * max(sx * sx + sy * sy, 1e-24)
+
+
+@njit(cache=True)
+def _cut_at_tips(tips: np.ndarray, a1: np.ndarray, a2: np.ndarray, tolerance: float,
+                 edge_allowance: float) -> np.ndarray:
+    hit = np.zeros((tips.shape[0], a1.shape[0]), dtype=np.bool_)
+    for i in range(tips.shape[0]):
+        for j in range(a1.shape[0]):
+            hit[i, j] = _cut(tips[i, 0], tips[i, 1], tips[i, 2], a1, a2, j, tolerance, edge_allowance)
+    return hit
+
+
+@njit(cache=True)
+def _cut_along(start: np.ndarray, end: np.ndarray, a1: np.ndarray, a2: np.ndarray, tolerance: float,
+               edge_allowance: float) -> np.ndarray:
+    dx, dy, dz = end[0] - start[0], end[1] - start[1], end[2] - start[2]
+    samples = max(1, math.ceil(math.sqrt(dx * dx + dy * dy + dz * dz) / (0.5 * tolerance)))
+    hit = np.zeros(a1.shape[0], dtype=np.bool_)
+    for k in range(1, samples + 1):
+        if samples == 1:
+            px, py, pz = end[0], end[1], end[2]
+        else:
+            f = k / samples
+            px, py, pz = start[0] + f * dx, start[1] + f * dy, start[2] + f * dz
+        for j in range(a1.shape[0]):
+            if not hit[j] and _cut(px, py, pz, a1, a2, j, tolerance, edge_allowance):
+                hit[j] = True
+    return hit
 
 
 @dataclass(frozen=True)
@@ -105,18 +140,32 @@ def depth_beyond_face(tip: np.ndarray, face: np.ndarray, side: int) -> float:
     below its bottom at x_c). Only the cutting-side face is checked: the knife works in the
     valley, never past a muscle's outer face.
     """
-    xc, yc, zc = (float(c) for c in tip)
-    columns = face[:, :, 0].mean(axis=1)  # x of each column of the face
+    return _depth_beyond_face(np.asarray(tip, dtype=float), np.asarray(face, dtype=float), float(side))
+
+
+@njit(cache=True)
+def _depth_beyond_face(tip: np.ndarray, face: np.ndarray, side: float) -> float:
+    xc, yc, zc = tip[0], tip[1], tip[2]
+    nx, nz = face.shape[0], face.shape[1]
+    columns = np.empty(nx)  # x of each column of the face: the mean of its nodes' x
+    for i in range(nx):
+        total = 0.0
+        for k in range(nz):
+            total += face[i, k, 0]
+        columns[i] = total / nz
     if not columns[0] <= xc <= columns[-1]:
         return -math.inf
-    i = min(max(int(np.searchsorted(columns, xc)) - 1, 0), face.shape[0] - 2)
-    p0, p1 = face[i], face[i + 1]
-    width = p1[:, 0] - p0[:, 0]  # a face dragged over the table can fold: keep the section between its columns
-    t = np.clip(np.where(width != 0.0, (xc - p0[:, 0]) / np.where(width != 0.0, width, 1.0), 0.5), 0.0, 1.0)
-    section = p0 + t[:, None] * (p1 - p0)  # (nz, 3): the face's section at x = x_c, per level
-    if not section[0, 2] <= zc <= section[-1, 2]:
+    i = min(max(np.searchsorted(columns, xc) - 1, 0), nx - 2)
+    section_y, section_z = np.empty(nz), np.empty(nz)  # the face's section at x = x_c, per level
+    for k in range(nz):
+        x0, x1 = face[i, k, 0], face[i + 1, k, 0]
+        width = x1 - x0  # a face dragged over the table can fold: keep the section between its columns
+        t = min(max((xc - x0) / width, 0.0), 1.0) if width != 0.0 else 0.5
+        section_y[k] = face[i, k, 1] + t * (face[i + 1, k, 1] - face[i, k, 1])
+        section_z[k] = face[i, k, 2] + t * (face[i + 1, k, 2] - face[i, k, 2])
+    if not section_z[0] <= zc <= section_z[-1]:
         return -math.inf
-    return side * (yc - float(np.interp(zc, section[:, 2], section[:, 1])))
+    return side * (yc - np.interp(zc, section_z, section_y))
 
 
 class MuscleDamageDetector:

@@ -20,14 +20,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.config.cell import CAMERA_ARM, CellParams
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.model.arms import load_arm
 from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.robot import ArmModel
+from arms_cell.sim.bullet import BulletClient, pybullet
 from arms_cell.sim.bullet_arm import BulletArm
 from arms_cell.sim.bullet_tissue import BulletTissue
 from arms_cell.sim.camera_view import CameraView
@@ -99,9 +98,8 @@ class Scene:
 
     def _read(self, arm: str) -> ArmReading:
         q, v = self.arms[arm].joint_state()
-        model = self.models[arm]
-        rotation, position = model.tool_pose(q)
-        return ArmReading(q, v, rotation, position, model.jacobian(q) @ v)
+        state = self.models[arm].state(q, v)  # kept by the model for the controller answering it
+        return ArmReading(q, v, state.rotation, state.position, state.twist)
 
     def step(self, torques: Mapping[str, np.ndarray], passage: int) -> None:
         """Advance one control period under each arm's joint torques (N m, by arm name, one for

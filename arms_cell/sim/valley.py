@@ -28,9 +28,11 @@ Both are undefined (None) where x is outside either face's span of nodes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -47,37 +49,66 @@ def level_of_passage(link_levels: np.ndarray, link_heights: np.ndarray, at_start
     """(L,) bool: the links of the level nearest ``depth`` (m) by current mean height, among
     those intact at the passage's start (``at_start``); all False if none was intact.
 
-    ``link_levels`` (L,) int is each link's row of the lattice, ``link_heights`` (L,) its
-    current height (m).
+    ``link_levels`` (L,) int is each link's row of the lattice (0, 1, …), ``link_heights`` (L,)
+    its current height (m). Ties go to the lower row.
     """
-    levels = np.unique(link_levels[at_start])
-    if levels.size == 0:
-        return np.zeros_like(at_start)
-    heights = np.array([link_heights[at_start & (link_levels == level)].mean() for level in levels])
-    return at_start & (link_levels == levels[np.argmin(np.abs(heights - depth))])
+    levels = np.asarray(link_levels, dtype=np.int64)
+    at_start = np.asarray(at_start, dtype=np.bool_)
+    level = _nearest_level(levels, np.asarray(link_heights, dtype=float), at_start, float(depth))
+    return at_start & (levels == level)
 
 
-def _polyline_at(points: np.ndarray, x: float) -> tuple[float, float] | None:
-    """(y, dy/dx) of the xy polyline through ``points`` (M, ≥2) sorted by x at ``x``; None outside."""
-    points = points[np.argsort(points[:, 0])]
-    xs, ys = points[:, 0], points[:, 1]
+@njit(cache=True)
+def _nearest_level(link_levels: np.ndarray, link_heights: np.ndarray, at_start: np.ndarray, depth: float) -> int:
+    """The row whose links intact at the start have the mean height nearest ``depth`` (−1: none)."""
+    n_levels = link_levels.max() + 1 if link_levels.size else 0
+    sums, counts = np.zeros(n_levels), np.zeros(n_levels, dtype=np.int64)
+    for j in range(link_levels.size):
+        if at_start[j]:
+            sums[link_levels[j]] += link_heights[j]
+            counts[link_levels[j]] += 1
+    best, best_gap = -1, math.inf
+    for level in range(n_levels):
+        if counts[level] > 0:
+            gap = abs(sums[level] / counts[level] - depth)
+            if gap < best_gap:
+                best, best_gap = level, gap
+    return best
+
+
+@njit(cache=True)
+def _polyline_at(points: np.ndarray, x: float) -> tuple[bool, float, float]:
+    """(defined, y, dy/dx) of the xy polyline through ``points`` (M, ≥2), in x order, at ``x``;
+    not defined outside its span."""
+    order = np.argsort(points[:, 0], kind="mergesort")
+    xs, ys = points[order, 0], points[order, 1]
     if xs.size < 2 or x < xs[0] or x > xs[-1]:
-        return None
-    segment = min(int(np.searchsorted(xs, x, side="right")) - 1, xs.size - 2)
+        return False, 0.0, 0.0
+    segment = min(np.searchsorted(xs, x, side="right") - 1, xs.size - 2)
     slope = (ys[segment + 1] - ys[segment]) / (xs[segment + 1] - xs[segment])
-    return float(ys[segment] + slope * (x - xs[segment])), float(slope)
+    return True, ys[segment] + slope * (x - xs[segment]), slope
+
+
+@njit(cache=True)
+def _valley_at(face_a: np.ndarray, face_b: np.ndarray, x: float, y: float,
+               wide_gap: float) -> tuple[bool, float, float, float]:
+    """(defined, e, gap, c) of :func:`read_valley` (c NaN where the gap is not wider than 2d)."""
+    on_a, y_a, slope_a = _polyline_at(face_a, x)
+    on_b, y_b, slope_b = _polyline_at(face_b, x)
+    if not (on_a and on_b):
+        return False, 0.0, 0.0, 0.0
+    slope = 0.5 * (slope_a + slope_b)
+    scale = 1.0 / math.sqrt(1.0 + slope * slope)
+    gap = y_b - y_a
+    clearance = min(y - y_a, y_b - y) * scale if gap > wide_gap else math.nan
+    return True, (y - 0.5 * (y_a + y_b)) * scale, gap, clearance
 
 
 def read_valley(face_a: np.ndarray, face_b: np.ndarray, knife: np.ndarray, wide_gap: float) -> ValleyReading | None:
     """The knife at ``knife`` (m) against the valley between the face nodes ``face_a`` and
     ``face_b`` ((M, 3) each, m, any order) of one level (module docstring; ``wide_gap`` = 2d, m)."""
-    x, y = float(knife[0]), float(knife[1])
-    on_a, on_b = _polyline_at(face_a, x), _polyline_at(face_b, x)
-    if on_a is None or on_b is None:
+    defined, error, gap, clearance = _valley_at(np.asarray(face_a, dtype=float), np.asarray(face_b, dtype=float),
+                                                float(knife[0]), float(knife[1]), float(wide_gap))
+    if not defined:
         return None
-    (y_a, slope_a), (y_b, slope_b) = on_a, on_b
-    slope = 0.5 * (slope_a + slope_b)
-    scale = 1.0 / np.sqrt(1.0 + slope * slope)
-    gap = y_b - y_a
-    clearance = float(min(y - y_a, y_b - y) * scale) if gap > wide_gap else None
-    return ValleyReading(float((y - 0.5 * (y_a + y_b)) * scale), float(gap), clearance)
+    return ValleyReading(error, gap, None if math.isnan(clearance) else clearance)
