@@ -1,18 +1,19 @@
 """Real-time factor of the node graph (six processes, lockstep, bag recording) next to the
-in-process runner's, on the same configuration and the same stretch of simulated time, and
-where the time goes: for the in-process runner, per control period, the scene's step, each
-control law, the supervisor, the camera, the true valley and the figures; for the
-graph, per process and per period, the wall time of its lean loop (arms_cell.nodes.base.LeanLoop)
-waiting for messages, taking them, computing, publishing and serving its services and
-timers, their sum (busy), the CPU time of the whole process with its DDS threads, and the CPU
-time of the loop's thread taking, computing and publishing, from the counters each node logs at
-exit. Busy above CPU is time the process was ready but preempted (two cores, six processes
-and whatever else runs); compute CPU above the in-process runner's figure for the same part
-is the same code running slower beside the other processes (cold caches after each switch). A second graph run without the
-3D viewer topics (/tf and the meat markers, ``sim.tf_period=0 sim.meat_markers=false``) prices
-what they cost.
+in-process runner's, on the same configuration and the same stretch of simulated time, for
+each configuration of :data:`CONFIGURATIONS` in one call: the default, and the one the docs
+recommend for watching a run live (one of the robot's FRI cycles, the robot's one-period
+command delay). For each it prints where the time goes: for the in-process runner, per
+control period, the scene's step, each control law, the supervisor, the camera, the true
+valley and the figures; for the graph, per process and per period, the wall time of its lean
+loop (arms_cell.nodes.base.LeanLoop) waiting for messages, taking them, computing, publishing
+and serving its services and timers, their sum (busy), the CPU time of the whole process with
+its DDS threads, and the CPU time of the loop's thread taking, computing and publishing, from
+the counters each node logs at exit. Busy above CPU is time the process was ready but
+preempted (two cores, six processes and whatever else runs). Last, a model of the graph's
+period on machines with more cores, from those per-node costs (:func:`period_model`).
 
-    python benchmarks/bench_graph.py [--sim-time 4] [--domain 90] [--set NAME=VALUE ...] [--out DIR]
+    python benchmarks/bench_graph.py [--sim-time 4] [--domain 90] [--set NAME=VALUE ...]
+        [--only default|live] [--json FILE]
 
 Run after `make setup` in a shell opened with `. ./env.sh`.
 """
@@ -31,6 +32,14 @@ from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
 from arms_cell.launch import cell_nodes
 from arms_cell.nodes.base import ACTIVITIES, logged_counters
+
+#: The configurations measured, by name: parameters on top of the defaults (experiment 2).
+CONFIGURATIONS = {
+    "default": [],
+    "live": ["sim.control_period=0.005", "sim.command_delay=1"],
+}
+#: The machines the period model extrapolates to (cores).
+MODEL_CORES = (2, 4, 8, 16)
 
 
 def timed_parts(cell: InProcessCell) -> dict[str, float]:
@@ -81,8 +90,29 @@ def breakdown(run: Path, periods: int, nodes: list[str]) -> list[str]:
     return lines
 
 
-#: The 3D viewer topics off: what the second graph run leaves out.
-WITHOUT_VIEWERS = ["sim.tf_period=0", "sim.meat_markers=false"]
+def node_costs(run: Path, periods: int, nodes: list[str]) -> dict[str, dict[str, float]]:
+    """Each node's CPU per period (ms): the whole process's, and its loop thread's compute."""
+    costs = {}
+    for node in nodes:
+        counters = logged_counters(run / "logs" / f"{node}.log")
+        if counters is not None:
+            costs[node] = {"cpu": 1e3 * counters["cpu"] / periods,
+                           "chain": 1e3 * (counters["take_cpu"] + counters["compute_cpu"] + counters["publish_cpu"])
+                           / periods}
+    return costs
+
+
+def period_model(costs: dict[str, dict[str, float]], delay: int, cores: int) -> float:
+    """The graph's wall time per period (ms) on ``cores`` cores, if each process kept the CPU
+    it needs here: the longer of (a) the total CPU over the cores and (b) the critical path.
+    With a zero command delay the path is the chain sim -> cutting controller -> sim, the sum of
+    their loops' CPU (take, compute, publish); with a one-period delay the two run side by
+    side, so the path is the longer of the two. No process can go faster than its own CPU
+    per period, so (c) the largest process bounds it too."""
+    total = sum(c["cpu"] for c in costs.values())
+    sim, cutting = costs["sim"]["chain"], costs["cutting_controller"]["chain"]
+    path = sim + cutting if delay == 0 else max(sim, cutting)
+    return max(total / cores, path, max(c["cpu"] for c in costs.values()))
 
 
 def run_graph(run: Path, assignments: list[str], domain: int) -> dict:
@@ -93,39 +123,64 @@ def run_graph(run: Path, assignments: list[str], domain: int) -> dict:
     return json.loads((run / "summary.json").read_text())
 
 
+def measure(name: str, assignments: list[str], domain: int, tmp: Path) -> dict:
+    """Both runners on one configuration; prints its lines and returns its figures."""
+    params = load_cell_params(assignments=assignments, experiment=2)
+    cell = InProcessCell(params)
+    spent = timed_parts(cell)
+    start = time.perf_counter()
+    alone = cell.run()
+    alone_wall = time.perf_counter() - start
+    alone_factor, steps = alone["sim_time_s"] / alone_wall, cell.scene.step_index
+    run = tmp / name
+    graph = run_graph(run, assignments, domain)
+    periods = int(round(graph["sim_time_s"] / cell.dt))
+    stepping = graph["stepping_real_time_factor"]
+    nodes = cell_nodes(cell.params)
+    costs = node_costs(run, periods, nodes)
+    scene_step = 1e3 * spent["scene step"] / steps
+    label = (f"{name} (sim.control_period={params.dt * 1e3:g} ms, sim.command_delay={params.sim.command_delay}"
+             + "".join(f", {a}" for a in assignments if not a.startswith(("sim.control_period", "sim.command_delay")))
+             + ")")
+    print(f"== {label}: {alone['sim_time_s']:.2f} s of experiment 2; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    print(f"  in-process runner: x{alone_factor:.2f} real time; ms per period: "
+          + ", ".join(f"{part} {1e3 * t / steps:.3f}" for part, t in spent.items())
+          + f", the rest {1e3 * (alone_wall - sum(spent.values())) / steps:.3f}")
+    print(f"  node graph: x{stepping:.2f} real time while stepping (x{graph['real_time_factor']:.2f} over the "
+          f"launcher's {graph['wall_time_s']:.1f} s with start-up and stop); graph / in-process "
+          f"{stepping / alone_factor:.2f}")
+    sim_cpu = costs.get("sim", {}).get("cpu", float("nan"))
+    print(f"  sim process: {sim_cpu:.3f} ms of CPU per period, {sim_cpu / scene_step:.2f}x the in-process "
+          f"scene step ({scene_step:.3f} ms)")
+    print(f"  graph: {params.dt * 1e3 / stepping:.3f} ms of wall time per {params.dt * 1e3:g} ms period; "
+          f"each node's lean loop (ms per period):")
+    print("\n".join("  " + line for line in breakdown(run, periods, nodes)))
+    model = {cores: period_model(costs, params.sim.command_delay, cores) for cores in MODEL_CORES} if costs else {}
+    print("  period model (ms per period, real-time factor): " + ", ".join(
+        f"{cores} cores {t:.2f} (x{params.dt * 1e3 / t:.2f})" for cores, t in model.items()))
+    return {"name": name, "assignments": assignments, "control_period_s": params.dt,
+            "command_delay": params.sim.command_delay, "in_process_rtf": alone_factor, "graph_rtf": stepping,
+            "ratio": stepping / alone_factor, "scene_step_ms": scene_step, "node_cpu_ms": costs,
+            "model_period_ms": {str(cores): t for cores, t in model.items()},
+            "load_average": os.getloadavg()[0]}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run")
     parser.add_argument("--domain", type=int, default=90)
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter for both runs")
-    parser.add_argument("--out", type=Path, help="keep the graph's run here (default: a temporary directory)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter for every run")
+    parser.add_argument("--only", choices=tuple(CONFIGURATIONS), action="append", help="measure only these")
+    parser.add_argument("--json", type=Path, help="append each configuration's figures to this JSON-lines file")
     args = parser.parse_args()
-    assignments = [f"run.max_sim_time={args.sim_time}", *args.set]
     with tempfile.TemporaryDirectory() as tmp:
-        run = args.out or Path(tmp) / "run"
-        cell = InProcessCell(load_cell_params(assignments=assignments, experiment=2))
-        spent = timed_parts(cell)
-        start = time.perf_counter()
-        alone = cell.run()
-        alone_wall = time.perf_counter() - start
-        alone_factor, steps = alone["sim_time_s"] / alone_wall, cell.scene.step_index
-        graph = run_graph(run, assignments, args.domain)
-        unseen = run_graph(Path(tmp) / "without_viewers", [*assignments, *WITHOUT_VIEWERS], args.domain)
-        periods = int(round(graph["sim_time_s"] / cell.dt))
-        print(f"simulated {alone['sim_time_s']:.2f} s of experiment 2 (1 kHz control); load average "
-              f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
-        print(f"in-process runner:          x{alone_factor:.2f} real time; ms per period: "
-              + ", ".join(f"{name} {1e3 * t / steps:.3f}" for name, t in spent.items())
-              + f", the rest {1e3 * (alone_wall - sum(spent.values())) / steps:.3f}")
-        stepping = graph["stepping_real_time_factor"]
-        print(f"node graph (6 processes, lockstep, bag): x{stepping:.2f} real time while stepping "
-              f"(x{graph['real_time_factor']:.2f} over the launcher's {graph['wall_time_s']:.1f} s with start-up and stop)")
-        print(f"graph / in-process: {stepping / alone_factor:.2f}")
-        print(f"the same graph without /tf and the meat markers: x{unseen['stepping_real_time_factor']:.2f} "
-              f"real time while stepping (the viewer topics cost "
-              f"{1 - stepping / unseen['stepping_real_time_factor']:.0%} of it)")
-        print(f"graph: {1 / stepping:.3f} ms of wall time per 1 ms period; each node's lean loop (ms per period):")
-        print("\n".join(breakdown(run, periods, cell_nodes(cell.params))))
+        for name in args.only or CONFIGURATIONS:
+            figures = measure(name, [f"run.max_sim_time={args.sim_time}", *CONFIGURATIONS[name], *args.set],
+                              args.domain, Path(tmp))
+            if args.json is not None:
+                with args.json.open("a") as out:
+                    out.write(json.dumps(figures) + "\n")
 
 
 if __name__ == "__main__":

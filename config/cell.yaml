@@ -2,7 +2,7 @@
 # Generated from the specs in arms_cell/config by `make config`: do not edit; a test checks it.
 # Copy the lines you want to change into a file of yours and pass it with --params-file
 # (to `cell`, `experiment` or a node's --ros-args): the values it does not name keep these.
-# Each value's comment gives its meaning, unit and allowed values (README, "Parameters").
+# Each value's comment gives its meaning, unit and allowed values (docs/parameters.md).
 /**:
   ros__parameters:
     cutting_arm:
@@ -44,8 +44,10 @@
       # the pull is steady while the pulling tool is slower than this (and off its travel stop), m/s (number in [0, 1])
       steady_speed: 0.01
     sim:
-      # control period = sim step, s (number in [0.0001, 0.01])
+      # control period = sim step, s: one of the LWR's FRI cycles (number one of [0.001, 0.002, 0.005, 0.01])
       control_period: 0.001
+      # periods between a state and the period that applies the command answering it: 0 = zero-delay co-simulation, 1 = the robot under FRI (applied from the next cycle on) (integer in [0, 2])
+      command_delay: 1
       # gravity along -z for the arms, m/s^2 (number in [0, 20])
       gravity: 9.81
       # table box (x, y, thickness), m (list of number of length 3 in [0.01, 5])

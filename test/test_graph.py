@@ -22,7 +22,7 @@ from arms_cell.config import load_cell_params
 from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
-from arms_cell.nodes.base import logged_counters
+from arms_cell.nodes.base import SERVE_PERIOD, logged_counters
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from cell_config import QUICK_MOVES, cell_result, overlay
 
@@ -106,29 +106,43 @@ def test_each_node_wakes_for_the_input_it_lacks_not_for_every_message(graph_run)
     sim about once per advance, and the vision once per camera frame, not for each of the
     supervisor's 1 kHz ticks it also takes."""
     out, _, _ = graph_run
-    periods = json.loads((out / "summary.json").read_text())["sim_time_s"] / 1e-3
+    summary = json.loads((out / "summary.json").read_text())
+    periods = summary["sim_time_s"] / 1e-3
     per_period = {node: {key: value / periods for key, value in logged_counters(out / "logs" / f"{node}.log").items()}
                   for node in ("sim", "cutting_controller", "pulling_controller", "supervisor", "vision")}
     assert per_period["pulling_controller"]["messages"] > 2.9 and per_period["vision"]["messages"] > 1.0
-    for node in ("cutting_controller", "pulling_controller", "supervisor"):
-        assert 0.95 < per_period[node]["wakes"] < 1.5, (node, per_period[node])
-    assert per_period["sim"]["wakes"] < 1.8, per_period["sim"]
-    assert per_period["vision"]["wakes"] < 0.3, per_period["vision"]
+    # Behaviour, not speed. Waking for every message, the loop gave 2.01 / 1.93 / 2.57 / 1.08 /
+    # 1.07 wake-ups per period (sim, cutting and pulling controllers, supervisor, vision); waking
+    # for the input it lacks, 1.25 / 1.03 / 1.04 / 1.00 / 0.10 on a quiet machine. A wait also
+    # ends after SERVE_PERIOD, a wake-up if other inputs came meanwhile: a slow machine adds up to
+    # wall time / SERVE_PERIOD of those (0.48 per period at x0.05 real time, where the vision's
+    # 0.10 became 0.40). Each bound is the quiet count with a wide margin, plus that allowance;
+    # the supervisor takes about one message per state, so its bound only catches a loop gone wrong.
+    allowance = summary["wall_time_s"] / SERVE_PERIOD / periods
+    most = {"sim": 1.6, "cutting_controller": 1.5, "pulling_controller": 1.5, "supervisor": 1.5, "vision": 0.2}
+    for node, bound in most.items():
+        assert per_period[node]["wakes"] < bound + allowance, (node, per_period[node], allowance)
+    # Structural (and a sign the counters count): the sim and the controllers take each state's
+    # input in a wake-up of its own, the next state being published only after their answer.
+    for node in ("sim", "cutting_controller", "pulling_controller"):
+        assert per_period[node]["wakes"] > 0.95, (node, per_period[node])
 
 
 def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:
     """/sim/events: a cut in the period from t_k to t_k+1 carries the passage of the decision
-    the knife executed then (the supervisor's of step k - 2, arms_cell.cell.timing)."""
-    out, _, _ = graph_run
+    the knife executed then: the one the command integrated over that period answered, the
+    supervisor's of step k - d - 2 (d = sim.command_delay, arms_cell.cell.timing)."""
+    out, config, _ = graph_run
     bag = out / "bag"
     passage_of = {int(m.message.data[0]): int(m.message.data[2]) for m in read_bag(bag, topics.SEGMENT.name)}
     cuts = [{kv.key: kv.value for kv in status.values}
             for message in read_bag(bag, topics.SIM_EVENTS.name) for status in message.message.status
             if status.name == "arms_cell/sim/cut"]
     assert len(cuts) == 80
+    delay = load_cell_params([config]).sim.command_delay
     for cut in cuts:
         period_start = round(float(cut["time_s"]) / 1e-3) - 1
-        assert int(cut["passage"]) == passage_of[period_start - SUPERVISOR_DELAY] >= 1, cut
+        assert int(cut["passage"]) == passage_of[period_start - delay - SUPERVISOR_DELAY] >= 1, cut
     assert {int(cut["passage"]) for cut in cuts} == {1, 2, 3, 4, 5}
 
 
@@ -152,3 +166,23 @@ def test_bad_parameter_stops_the_launcher_before_any_motion(tmp_path) -> None:
     assert "camera.rate_hz" in result.stderr and "-30.0" in result.stderr and "[0.1, 1000]" in result.stderr
     assert str(config) in result.stderr
     assert not (tmp_path / "run" / "bag").exists()
+
+
+#: The robot's command timings and control periods the graph must agree on with the in-process
+#: runner (the default, FRI's delay of one period at 1 ms, is the module's run above); a short
+#: stretch each.
+TIMINGS = [(0, 0.001), (1, 0.002), (0, 0.005), (1, 0.005)]
+
+
+@pytest.mark.parametrize(("delay", "period"), TIMINGS, ids=[f"delay{d}-{p * 1e3:g}ms" for d, p in TIMINGS])
+def test_graph_and_in_process_agree_at_each_command_delay_and_control_period(tmp_path, delay: int,
+                                                                               period: float) -> None:
+    config = overlay(tmp_path, {**QUICK_MOVES, "sim.command_delay": delay, "sim.control_period": period,
+                                "run.max_sim_time": 1.5})
+    result = launcher(tmp_path / "run", "--experiment", "2", "--params-file", str(config),
+                      "--domain", str(DOMAIN + 3), timeout=600)
+    assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # 1.5 s does not separate
+    graph = json.loads((tmp_path / "run" / "summary.json").read_text())
+    alone = json.loads(json.dumps(InProcessCell(load_cell_params([config], experiment=2)).run()))
+    assert graph["steps"] == round(1.5 / period) and graph["links_cut"] > 0  # it did cut
+    assert cell_result(graph) == cell_result(alone)

@@ -27,6 +27,7 @@ from arms_cell.cell.timing import (
     GuideLineInbox,
     StepHistory,
     camera_schedule,
+    command_source,
     end_of_run,
 )
 from arms_cell.config import CellParams
@@ -323,34 +324,88 @@ def test_the_run_ends_at_the_step_of_max_sim_time(max_sim_time: float, dt: str) 
     assert end_of_run(last + 1, running, params)
 
 
+# -- command_source ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("delay", [0, 1, 2])
+def test_period_k_integrates_the_answer_to_state_k_minus_delay_and_the_hold_before(delay: int) -> None:
+    for step in range(50):
+        assert command_source(step, delay) == (step - delay if step >= delay else None)
+
+
 # -- CommandGate ------------------------------------------------------------------------------
 
 LIMIT = np.array([176.0, 176.0, 100.0, 100.0, 100.0, 30.0, 30.0])
 
 
+def make_gate(delay: int = 0) -> CommandGate:
+    return CommandGate({arm: TorqueGuard(arm, LIMIT.copy()) for arm in ("cutting_arm", "pulling_arm")}, delay)
+
+
 @pytest.fixture()
 def gate() -> CommandGate:
-    return CommandGate({arm: TorqueGuard(arm, LIMIT.copy()) for arm in ("cutting_arm", "pulling_arm")})
+    return make_gate()
 
 
-def test_a_valid_command_for_the_current_step_is_held_clamped(gate: CommandGate) -> None:
+def test_a_valid_command_for_the_current_step_is_held_unclamped_and_counted_by_no_one(gate: CommandGate) -> None:
+    """The gate validates; clamping (and its count) is the scene's, when the command is applied."""
     effort = [1.0, -2.0, 3.0, 1e4, -1e4, 0.5, 0.0]
     assert gate.offer("pulling_arm", 12, 12, effort) is None
-    assert gate.missing() == ["cutting_arm"]
+    assert gate.missing(12) == ["cutting_arm"]
     assert gate.offer("cutting_arm", 12, 12, [0.0] * 7) is None
-    assert gate.missing() == []
-    commands = gate.take()
-    np.testing.assert_array_equal(commands["pulling_arm"], [1.0, -2.0, 3.0, 100.0, -100.0, 0.5, 0.0])
+    assert gate.missing(12) == []
+    commands = gate.take(12)
+    np.testing.assert_array_equal(commands["pulling_arm"], effort)
     np.testing.assert_array_equal(commands["cutting_arm"], np.zeros(7))
-    assert (gate.guards["pulling_arm"].clamp_count, gate.guards["cutting_arm"].clamp_count) == (1, 0)
+    assert (gate.guards["pulling_arm"].clamp_count, gate.guards["cutting_arm"].clamp_count) == (0, 0)
     assert gate.rejected == 0
-    assert gate.missing() == ["cutting_arm", "pulling_arm"] and gate.take() == {}  # none held after take
+    assert gate.missing(12) == ["cutting_arm", "pulling_arm"] and gate.take(12) == {}  # none held after take
+
+
+def test_the_guard_clamps_to_the_limits_and_counts_each_clamped_command() -> None:
+    guard = TorqueGuard("pulling_arm", LIMIT.copy())
+    effort = np.array([1.0, -2.0, 3.0, 1e4, -1e4, 0.5, 0.0])
+    np.testing.assert_array_equal(guard.validate(effort), effort)
+    assert guard.clamp_count == 0
+    np.testing.assert_array_equal(guard.check(effort), [1.0, -2.0, 3.0, 100.0, -100.0, 0.5, 0.0])
+    np.testing.assert_array_equal(guard.check(LIMIT), LIMIT)  # at the limit: not clamped
+    assert guard.clamp_count == 1
 
 
 def test_the_last_valid_command_for_a_step_is_the_one_integrated(gate: CommandGate) -> None:
     gate.offer("cutting_arm", 3, 3, [1.0] * 7)
     gate.offer("cutting_arm", 3, 3, [2.0] * 7)
-    np.testing.assert_array_equal(gate.take()["cutting_arm"], np.full(7, 2.0))
+    np.testing.assert_array_equal(gate.take(3)["cutting_arm"], np.full(7, 2.0))
+
+
+@pytest.mark.parametrize("delay", [1, 2])
+def test_with_a_delay_period_k_integrates_the_answers_to_state_k_minus_d(delay: int) -> None:
+    """For random arrival orders over a window of states: every answer arrives stamped for the
+    state it answers, at any state from that one on while it is still awaited; period k takes
+    exactly the answers to k - d, the hold (None) while k < d."""
+    rng = np.random.default_rng(delay)
+    gate = make_gate(delay)
+    for state in range(delay):
+        assert gate.missing(state) == [] and gate.take(state) is None
+    for state in range(delay, 60):
+        for answered in range(max(0, state - delay), state + 1):  # the answers the sim may hold
+            for arm in rng.permutation(["cutting_arm", "pulling_arm"]):
+                if rng.random() < 0.7 or answered == state - delay:
+                    assert gate.offer(str(arm), answered, state, [float(answered)] * 7) is None
+        assert gate.missing(state) == []
+        commands = gate.take(state)
+        assert set(commands) == {"cutting_arm", "pulling_arm"}
+        for torque in commands.values():
+            np.testing.assert_array_equal(torque, np.full(7, float(state - delay)))
+        assert all(step > state - delay for step in gate.held)  # nothing older is kept
+
+
+def test_with_a_delay_an_answer_already_integrated_or_from_the_future_is_refused() -> None:
+    gate = make_gate(1)
+    assert gate.offer("cutting_arm", 8, 10, [0.0] * 7).kind is RefusalKind.WRONG_STEP  # period 9's, past
+    assert gate.offer("cutting_arm", 11, 10, [0.0] * 7).kind is RefusalKind.WRONG_STEP  # state 11 not yet out
+    assert gate.offer("cutting_arm", 9, 10, [0.0] * 7) is None and gate.offer("cutting_arm", 10, 10, [0.0] * 7) is None
+    assert gate.missing(10) == ["pulling_arm"]
+    assert gate.rejected == 2
 
 
 REFUSALS = {
@@ -372,8 +427,8 @@ def test_each_refusal_says_its_kind_and_holds_nothing(gate: CommandGate, name: s
     offset, effort, kind = REFUSALS[name]
     refusal = gate.offer("cutting_arm", 40 + offset, 40, effort)
     assert isinstance(refusal, Refusal) and refusal.kind is kind
-    assert gate.missing() == ["cutting_arm", "pulling_arm"] and gate.rejected == 1
-    assert gate.guards["cutting_arm"].clamp_count == 0
+    assert gate.missing(40) == ["cutting_arm", "pulling_arm"] and gate.rejected == 1
+    assert gate.held == {}
 
 
 def test_a_refusal_leaves_the_valid_command_held_before(gate: CommandGate) -> None:
@@ -381,13 +436,17 @@ def test_a_refusal_leaves_the_valid_command_held_before(gate: CommandGate) -> No
     for offset, effort, _ in REFUSALS.values():
         gate.offer("cutting_arm", 5 + offset, 5, effort)
     assert gate.rejected == len(REFUSALS)
-    np.testing.assert_array_equal(gate.take()["cutting_arm"], np.ones(7))
+    np.testing.assert_array_equal(gate.take(5)["cutting_arm"], np.ones(7))
 
 
 def test_refusal_messages_name_the_arm_and_the_offending_value(gate: CommandGate) -> None:
     """The sim logs these messages (the guard's own for the torques)."""
     assert gate.offer("pulling_arm", 8, 9, [0.0] * 7) == Refusal(
-        RefusalKind.WRONG_STEP, "pulling_arm command stamped for step 8, the current state is step 9")
+        RefusalKind.WRONG_STEP, "pulling_arm command stamped for step 8, the state is step 9: answers to step 9 are "
+        "awaited")
+    assert make_gate(1).offer("pulling_arm", 7, 9, [0.0] * 7) == Refusal(
+        RefusalKind.WRONG_STEP, "pulling_arm command stamped for step 7, the state is step 9: answers to steps 8..9 "
+        "are awaited")
     assert gate.offer("pulling_arm", 9, 9, [0.0] * 3) == Refusal(
         RefusalKind.WRONG_LENGTH, "pulling_arm: torque command has 3 values, expected 7")
     assert gate.offer("pulling_arm", 9, 9, [0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]) == Refusal(

@@ -1,9 +1,14 @@
-"""The sim's side of the lockstep: which commands answer the current state, and which not.
+"""The sim's side of the lockstep: which commands the coming periods integrate, and which not.
 
-The sim publishes the state of step k and integrates only when a valid command of every arm,
-stamped for step k, has arrived. A command for another step, of the wrong length or with a
-non-finite torque is refused with its reason (a :class:`Refusal`) and never integrated (pure
-logic: the sim node calls it with the decoded commands).
+With the command delay d (``sim.command_delay``, :func:`arms_cell.cell.timing.command_source`),
+period k integrates the answers to the state of step k - d: the sim publishes the state of step
+k and integrates period k only when a valid command of every arm, stamped for step k - d, has
+arrived (at once while k < d: the arms hold). Answers stamped k - d ... k are kept (with d = 1
+the controllers answer state k while the sim waits for their answers to k - 1); a command
+stamped for any other step, of the wrong length or with a non-finite torque is refused with its
+reason (a :class:`Refusal`) and never integrated. Clamping to the torque limits is the scene's,
+when the command is applied, as in the in-process runner (pure logic: the sim node calls it
+with the decoded commands).
 """
 
 from __future__ import annotations
@@ -15,13 +20,14 @@ from enum import Enum
 
 import numpy as np
 
+from arms_cell.cell.timing import command_source
 from arms_cell.sim.bullet_arm import CommandLengthError, NonFiniteCommandError, TorqueGuard
 
 
 class RefusalKind(Enum):
     """Why a command is not integrated."""
 
-    WRONG_STEP = "stamped for another step than the current state's"
+    WRONG_STEP = "stamped for a step whose answer no coming period integrates"
     WRONG_LENGTH = "another number of torques than the arm has joints"
     NON_FINITE = "a NaN or infinite torque"
 
@@ -35,23 +41,27 @@ class Refusal:
 
 
 class CommandGate:
-    """The torque commands answering the state of the current step, checked and clamped."""
+    """The torque commands the coming periods integrate, by the step of the state they answer."""
 
-    def __init__(self, guards: Mapping[str, TorqueGuard]) -> None:
+    def __init__(self, guards: Mapping[str, TorqueGuard], delay: int = 0) -> None:
         self.guards = guards
-        self.commands: dict[str, np.ndarray] = {}
+        self.delay = delay
+        self.held: dict[int, dict[str, np.ndarray]] = {}
         self.rejected = 0
 
-    def offer(self, arm: str, step: int, current_step: int, effort: list[float]) -> Refusal | None:
-        """Keep ``arm``'s command stamped for ``step`` if it answers ``current_step`` and is
-        valid (clamped to the torque limits); returns why when it is refused (a command held
-        before for this step stays held)."""
-        if step != current_step:
+    def offer(self, arm: str, step: int, state: int, effort: list[float]) -> Refusal | None:
+        """Keep ``arm``'s command stamped for ``step`` if, the sim being at the state of step
+        ``state``, a coming period integrates it (state - delay <= step <= state) and it is valid;
+        returns why when it is refused (a command held before for that step stays held)."""
+        first = state - self.delay
+        if not first <= step <= state:
+            answers = f"step {state}" if self.delay == 0 else f"steps {first}..{state}"
             refusal = Refusal(RefusalKind.WRONG_STEP,
-                              f"{arm} command stamped for step {step}, the current state is step {current_step}")
+                              f"{arm} command stamped for step {step}, the state is step {state}: answers to "
+                              f"{answers} are awaited")
         else:
             try:
-                self.commands[arm] = self.guards[arm].check(np.array(effort, dtype=float))
+                self.held.setdefault(step, {})[arm] = self.guards[arm].validate(np.array(effort, dtype=float))
                 return None
             except CommandLengthError as exc:
                 refusal = Refusal(RefusalKind.WRONG_LENGTH, str(exc))
@@ -60,13 +70,23 @@ class CommandGate:
         self.rejected += 1
         return refusal
 
-    def missing(self) -> list[str]:
-        """The arms whose command for the current step has not arrived."""
-        return [arm for arm in self.guards if arm not in self.commands]
+    def missing(self, state: int) -> list[str]:
+        """The arms whose command for period ``state`` (the answer to step state - delay) has not
+        arrived; none while state < delay (the hold)."""
+        source = command_source(state, self.delay)
+        if source is None:
+            return []
+        held = self.held.get(source, {})
+        return [arm for arm in self.guards if arm not in held]
 
-    def take(self) -> dict[str, np.ndarray]:
-        """The current step's commands (then none are held)."""
-        commands, self.commands = self.commands, {}
+    def take(self, state: int) -> dict[str, np.ndarray] | None:
+        """The commands period ``state`` integrates, None while state < delay (the hold); the
+        commands for earlier steps are dropped."""
+        source = command_source(state, self.delay)
+        if source is None:
+            return None
+        commands = self.held.pop(source, {})
+        self.held = {step: held for step, held in self.held.items() if step > source}
         return commands
 
 

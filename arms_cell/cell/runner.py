@@ -12,8 +12,10 @@ node graph realises with messages:
    images at t_k instead, and the line is extracted from them with the camera's pose from the
    camera arm's kinematics (whose controller also answers the state at t_k in step 1);
 4. the figures of the run take their sample at t_k;
-5. the scene advances to t_{k+1} under the torques of step 1; its cut and damage events carry
-   the passage of the decision used in step 1 (the one the knife executes).
+5. the scene advances to t_{k+1} under the torques answering the state of step k - d
+   (d = ``sim.command_delay``: those of step 1 when d = 0; the hold while k < d); its cut and
+   damage events carry the passage of the decision those torques used (the one the knife
+   executes).
 
 The supervisor's decision travels as the float64 vector of
 :mod:`arms_cell.supervisor.segment_codec` here too, so both runners plan the same motion.
@@ -28,8 +30,8 @@ import numpy as np
 
 from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, StepSample, make_summary
 from arms_cell.cell.periods import Frame, Period, PeriodObserver
-from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask
-from arms_cell.cell.timing import Decisions, GuideLineInbox, camera_schedule, end_of_run
+from arms_cell.cell.tasks import CameraArmTask, CuttingArmTask, PullingArmTask, hold_torques
+from arms_cell.cell.timing import Decisions, GuideLineInbox, StepHistory, camera_schedule, command_source, end_of_run
 from arms_cell.config.cell import ARM_NAMES, CAMERA_ARM, CellParams
 from arms_cell.sim.scene import Scene
 from arms_cell.supervisor.passages import Supervisor, knife_reach
@@ -73,6 +75,8 @@ class InProcessCell:
         self.decisions = Decisions(self.ticks.send(-1, self.supervisor))
         self.schedule = camera_schedule(params)
         self.lines = GuideLineInbox(self.schedule)
+        self.delay = params.sim.command_delay
+        self.answers: StepHistory[dict[str, np.ndarray]] = StepHistory(keep=self.delay + 1)
         self.figures = RunFigures(self.scene.tissue.n_links, steady_speed=params.run.steady_speed,
                                   max_travel=params.pulling_controller.max_travel)
         self.line_figures = CameraLineFigures() if self.camera_arm is not None else None
@@ -104,7 +108,11 @@ class InProcessCell:
             None if valley is None else valley.clearance,
         )
         self.figures.add(sample)
-        scene.step(torques, decision.passage)
+        self.answers.add(k, torques)
+        source = command_source(k, self.delay)
+        applied = (hold_torques(scene, self.params.lockstep.hold_damping) if source is None
+                    else self.answers.get(source))
+        scene.step(applied, self.decisions.used_at(k - self.delay).passage)
         return sample
 
     def capture(self, t: float, decision: SupervisorTick) -> Frame:

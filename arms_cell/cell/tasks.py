@@ -8,11 +8,13 @@ return torques.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from arms_cell.config.control import CameraControllerParams, CuttingControllerParams, PullingControllerParams
+from arms_cell.control.brake import brake_torque
 from arms_cell.control.cartesian import HoldTarget, TorqueOutput
 from arms_cell.control.computed_torque import CartesianComputedTorque, ComputedTorqueController
 from arms_cell.control.impedance import ImpedanceController
@@ -21,6 +23,9 @@ from arms_cell.control.trajectory import PassageTrajectory, TrajectoryPoint
 from arms_cell.model.robot import ArmModel
 from arms_cell.supervisor.passages import Phase
 from arms_cell.supervisor.segment_codec import SupervisorTick
+
+if TYPE_CHECKING:  # the scene (PyBullet) is not imported by the controller nodes
+    from arms_cell.sim.scene import Scene
 
 
 @dataclass
@@ -45,8 +50,8 @@ class CuttingArmTask:
         target = tick.segment.sample(t)
         motion = tick.segment.motion
         if tick.phase is Phase.CUT and isinstance(motion, PassageTrajectory):
-            direction = float(np.sign(motion.end[0] - motion.start[0]))
-            target = self.controller.corrected(target, state, guide_line, stamp, motion.planned_y_at, t, direction)
+            target = self.controller.corrected(target, state, guide_line, stamp, motion.planned_y_at, t,
+                                               motion.direction)
         else:
             self.controller.correction.reset()
         return CuttingCommand(self.controller.torque(q, v, target, state), target, state.position)
@@ -120,7 +125,7 @@ class CameraArmTask:
         """Where the camera is to be at time ``t`` (s), before smoothing (m)."""
         motion = tick.segment.motion
         if isinstance(motion, PassageTrajectory):
-            self.direction = float(np.sign(motion.end[0] - motion.start[0]))
+            self.direction = motion.direction
         knife = tick.segment.sample(t).position
         x = np.clip(knife[0] + self.direction * self.params.lead, self.params.aim_x_min, self.params.aim_x_max)
         return camera_view(self.params, float(x), float(knife[1]))[1]
@@ -133,3 +138,13 @@ class CameraArmTask:
         position, velocity, acceleration = self.reference.update(t, self.aim(t, tick))
         target = HoldTarget(position, self.rotation, velocity, acceleration)
         return self.controller.torque(q, v, target, state)
+
+
+def hold_torques(scene: Scene, rate: float) -> dict[str, np.ndarray]:
+    """Each arm's brake-and-hold torques at the scene's current state (N m, by arm name): the
+    law of :func:`~arms_cell.control.brake.brake_torque` at ``rate`` (1/s), the pulling arm's
+    against the measured wrench too. What the robot applies while it has no command to follow:
+    before the first answer (``sim.command_delay`` > 0) and in the safe stop."""
+    return {arm: brake_torque(scene.models[arm], scene.reading(arm).q, scene.reading(arm).v, rate,
+                              scene.wrench if arm == "pulling_arm" else None)
+            for arm in scene.arm_names}

@@ -5,11 +5,17 @@ Both runners (in-process and the node graph) follow it, so they compute the same
 * a node answering the state of step k uses the supervisor's decision of step
   k - SUPERVISOR_DELAY (the supervisor works in parallel with the controllers);
 * a camera frame taken at step j (the sim's snapshot of the intact links) is usable from step
-  j + L on, L = camera latency / dt (image processing takes time; a real camera has latency).
+  j + L on, L = camera latency / dt (image processing takes time; a real camera has latency);
+* period k (t_k -> t_{k+1}) integrates the arms' commands answering the state of step
+  k - d, d = ``sim.command_delay``: d = 0 is the zero-delay co-simulation, d = 1 the robot
+  under KUKA's FRI (the client answers state k within the cycle, the robot applies it from
+  the next cycle on); the periods before the first answer hold the arms (the brake law).
 
 In the graph, messages travel on different topics, so a node holds each state until those
 inputs have arrived; the delays keep the supervisor and the camera off the critical path
-sim -> controllers -> sim of every control period.
+sim -> controllers -> sim of every control period. With d = 1 that path pipelines: the sim
+integrates period k while the controllers answer state k, so a period costs the larger of
+the two, not their sum.
 """
 
 from __future__ import annotations
@@ -127,6 +133,12 @@ class Decisions:
     def used_at(self, step: int) -> SupervisorTick:
         source = step - SUPERVISOR_DELAY
         return self.initial if source < 0 else self.history.get(source)
+
+
+def command_source(step: int, delay: int) -> int | None:
+    """The state whose answer period ``step`` integrates, k - d; None while k < d (the hold)."""
+    source = step - delay
+    return source if source >= 0 else None
 
 
 def end_of_run(step: int, decision: SupervisorTick, params: CellParams) -> bool:

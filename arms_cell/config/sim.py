@@ -14,7 +14,11 @@ LOCKSTEP_NODES = ["cutting_controller", "pulling_controller", "supervisor", "vis
 class SimParams(ParamGroup):
     """The PyBullet world and what the sim node publishes for people."""
 
-    control_period: float = param(0.001, "control period = sim step, s", 1e-4, 0.01)
+    control_period: float = param(0.001, "control period = sim step, s: one of the LWR's FRI cycles",
+                                  choices=(0.001, 0.002, 0.005, 0.01))
+    command_delay: int = param(1, "periods between a state and the period that applies the command answering "
+                               "it: 0 = zero-delay co-simulation, 1 = the robot under FRI (applied from the next "
+                               "cycle on)", 0, 2)
     gravity: float = param(9.81, "gravity along -z for the arms, m/s^2", 0.0, 20.0)
     table_size: tuple[float, ...] = param([0.6, 0.6, 0.05], "table box (x, y, thickness), m", 0.01, 5.0, 3)
     table_center_xy: tuple[float, ...] = param([0.40, 0.20], "table centre in the world, m", -2.0, 2.0, 2)

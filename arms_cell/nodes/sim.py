@@ -3,12 +3,15 @@
 Each control period the node publishes the state at t_k (/clock, joint states, tool poses,
 wrench, ground truth; when a camera frame is due, the intact link nodes, and with
 ``vision.source: camera`` the eye-in-hand camera's colour and depth images), then waits until
-every arm's effort command stamped t_k and the supervisor's decision the knife executes at step k
-(its passage labels the period's cut events) have arrived, and only then advances to
-t_{k+1}. A command that does not come within ``lockstep.timeout`` (wall-clock seconds)
-stops the arms safely (the model-based brake of :mod:`arms_cell.control.brake`), names the
+every arm's effort command stamped t_{k-d} (d = ``sim.command_delay``: 0, the answers to this
+state; 1, the robot's timing under FRI, the answers to the previous one, so that the sim
+integrates while the controllers answer) and the supervisor's decision used at step k have
+arrived, and only then advances to t_{k+1} (while k < d the arms hold: the brake law). A
+command that does not come within ``lockstep.timeout`` (wall-clock seconds) stops the arms
+safely (the model-based brake of :mod:`arms_cell.control.brake`), names the
 silent node, and ends the node with exit code 3. A malformed command (wrong length,
-non-finite, or stamped for another state) is rejected with a log line and never integrated.
+non-finite, or stamped for a state no coming period answers) is rejected with a log line and
+never integrated.
 """
 
 from __future__ import annotations
@@ -22,8 +25,8 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
+from arms_cell.cell.tasks import hold_torques
 from arms_cell.cell.timing import end_of_run
-from arms_cell.control.brake import brake_torque
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
@@ -57,7 +60,7 @@ class SimNode(DrainingNode):
         self.decisions, self.decision_input = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
-        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
+        self.gate = self.new_gate()
         self.rejection_log = RateLimitedLog(1.0)
         self.paused = False
         self.started = False
@@ -77,7 +80,8 @@ class SimNode(DrainingNode):
             return
         waited = time.monotonic() - self.waiting_since
         if waited > self.params.lockstep.timeout:
-            silent = [f"{COMMAND_SOURCES[arm]} ({topics.ARM_COMMANDS[arm].name})" for arm in self.gate.missing()]
+            silent = [f"{COMMAND_SOURCES[arm]} ({topics.ARM_COMMANDS[arm].name})"
+                      for arm in self.gate.missing(self.scene.step_index)]
             if not self.decisions.has_used_at(self.scene.step_index):
                 silent.append(f"supervisor ({topics.SEGMENT.name})")
             self.get_logger().error(
@@ -119,8 +123,9 @@ class SimNode(DrainingNode):
         """The inputs of the current step's advance that have not arrived yet, in the order they
         are expected: the decision the knife executes (two periods old), then the commands of
         the arms still silent, the cutting arm's (the costliest law, as a rule the last) last."""
-        missing = [] if self.decisions.has_used_at(self.scene.step_index) else [self.decision_input]
-        return missing + [self.command_inputs[arm] for arm in reversed(self.gate.missing())]
+        k = self.scene.step_index
+        missing = [] if self.decisions.has_used_at(k) else [self.decision_input]
+        return missing + [self.command_inputs[arm] for arm in reversed(self.gate.missing(k))]
 
     def awaited(self) -> list[Subscription] | None:
         return self.missing()[-1:] if self.started and not (self.paused or self.stopping) else None
@@ -138,8 +143,13 @@ class SimNode(DrainingNode):
         self.advance()
 
     def advance(self) -> None:
-        commands = self.gate.take()
-        passage = self.decisions.used_at(self.scene.step_index).passage
+        """Period k under the answers to state k - d (the hold while k < d), its events labelled
+        with the passage of the decision those answers used."""
+        k = self.scene.step_index
+        commands = self.gate.take(k)
+        if commands is None:
+            commands = hold_torques(self.scene, self.params.lockstep.hold_damping)
+        passage = self.decisions.used_at(k - self.gate.delay).passage
         try:
             self.scene.step(commands, passage)
         except ArmsCellError as exc:
@@ -164,16 +174,10 @@ class SimNode(DrainingNode):
     def safe_stop(self) -> None:
         """Brake and hold both arms for ``lockstep.hold_time`` (arms_cell.control.brake), then exit 3."""
         self.stopping = True
-        rate = self.params.lockstep.hold_damping
         passage = self.decisions.used_at(self.scene.step_index).passage if self.decisions.has_used_at(
             self.scene.step_index) else 0
         for _ in range(int(round(self.params.lockstep.hold_time / self.dt))):
-            torques = {}
-            for arm in self.arm_names:
-                reading = self.scene.reading(arm)
-                wrench = self.scene.wrench if arm == "pulling_arm" else None
-                torques[arm] = brake_torque(self.scene.models[arm], reading.q, reading.v, rate, wrench)
-            self.scene.step(torques, passage)
+            self.scene.step(hold_torques(self.scene, self.params.lockstep.hold_damping), passage)
             self.publish_state()
         speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in self.arm_names}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
@@ -184,12 +188,17 @@ class SimNode(DrainingNode):
         old state is integrated, and the counters start again with the new arms' clamp counts."""
         self.scene.close()
         self.scene = Scene(self.params, gui=self.params.sim.gui)
-        self.gate = CommandGate({arm: self.scene.arms[arm].guard for arm in self.arm_names})
+        self.gate = self.new_gate()
         self.outputs.reset(self.scene.step_index)
         response.success, response.message = True, "reset to t = 0"
         if self.started:
             self.publish_state()
         return response
+
+    def new_gate(self) -> CommandGate:
+        """A gate over the scene's arms' guards, at the cell's command delay."""
+        guards = {arm: self.scene.arms[arm].guard for arm in self.arm_names}
+        return CommandGate(guards, self.params.sim.command_delay)
 
     def on_pause(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self.paused = bool(request.data)

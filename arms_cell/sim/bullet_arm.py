@@ -6,11 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from arms_cell.errors import ArmsCellError
 from arms_cell.model.robot import ArmModel
+from arms_cell.sim.bullet import BulletClient, pybullet
 
 
 class CommandError(ArmsCellError, ValueError):
@@ -36,7 +35,8 @@ class TorqueGuard:
     effort_limit: np.ndarray
     clamp_count: int = 0
 
-    def check(self, torque: np.ndarray) -> np.ndarray:
+    def validate(self, torque: np.ndarray) -> np.ndarray:
+        """``torque`` as a float vector if it can be integrated, else the error of its kind."""
         tau = np.asarray(torque, dtype=float).reshape(-1)
         if tau.shape != self.effort_limit.shape:
             raise CommandLengthError(
@@ -45,6 +45,11 @@ class TorqueGuard:
         if not np.all(np.isfinite(tau)):
             bad = [int(i) for i in np.flatnonzero(~np.isfinite(tau))]
             raise NonFiniteCommandError(f"{self.arm}: non-finite torque at joint index {bad}: {tau.tolist()}")
+        return tau
+
+    def check(self, torque: np.ndarray) -> np.ndarray:
+        """The validated ``torque`` clamped to the limits (counted in ``clamp_count`` if it was)."""
+        tau = self.validate(torque)
         clamped = np.clip(tau, -self.effort_limit, self.effort_limit)
         if np.any(clamped != tau):
             self.clamp_count += 1
