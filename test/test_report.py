@@ -31,7 +31,15 @@ from arms_cell.report import load_run
 from arms_cell.report.cli import main
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.report.data import PARAMS_KEY
-from arms_cell.report.scenes import CAMERA, DESCRIPTIONS, JOINT_STATES, MEAT_MARKERS
+from arms_cell.report.scenes import (
+    CELL_CAMERA,
+    DESCRIPTIONS,
+    JOINT_STATES,
+    LEGEND_PX,
+    MEAT_MARKERS,
+    OVERVIEW_FILE,
+    TITLE_PX,
+)
 from arms_cell.resources import resolve_data_file
 from arms_cell.supervisor.passages import Phase, Segment
 from arms_cell.supervisor.segment_codec import encode
@@ -62,7 +70,7 @@ ALL_TOPICS = [topics.SEGMENT, topics.GROUND_TRUTH, topics.WRENCH, topics.GUIDE_L
 MARKERS_EVERY = 100  # steps: the sim's marker period, 0.1 s
 # The scene: two muscles as boxes (x, y, z ranges, m) in colours no other thing of the picture has,
 # the links between them, and the cutting arm's first joint swinging during passage 2's cut only.
-MUSCLES = {"A": (((0.25, 0.55), (0.10, 0.198), (0.27, 0.35)), (0.2, 0.3, 0.9)),
+MUSCLES = {"A": (((0.25, 0.55), (0.10, 0.198), (0.27, 0.35)), (0.1, 0.75, 0.75)),
            "B": (((0.25, 0.55), (0.202, 0.30), (0.27, 0.35)), (0.6, 0.1, 0.6))}
 SWING = 0.5  # rad
 DEFAULTS = load_cell_params()
@@ -218,10 +226,11 @@ def muscle_pixels(image: np.ndarray, rgb: tuple[float, float, float]) -> np.ndar
 
 
 def scene(out: Path, column: int, passage: int, instant: str) -> np.ndarray:
-    """A scene picture of the report in ``out``, checked to be a picture of the camera's size."""
+    """The two views of a scene picture of the report in ``out`` (its title and legend cut off),
+    the picture checked to be of the layout's size."""
     image = assert_picture(out / f"scene_{column}_passage_{passage}_{instant}.png")
-    assert image.shape[:2] == (CAMERA.height, CAMERA.width)
-    return image
+    assert image.shape[:2] == (TITLE_PX + CELL_CAMERA.height + LEGEND_PX, 2 * CELL_CAMERA.width)
+    return image[TITLE_PX:TITLE_PX + CELL_CAMERA.height]
 
 
 @pytest.fixture(scope="module")
@@ -287,9 +296,9 @@ def test_scene_pictures_show_the_recorded_cell(bags: dict[int, Path], tmp_path: 
     assert "- experiment 1, cutting_arm: " in report and "the URDF the run's parameters name" in report
     assert "- experiment 2, pulling_arm: the bag's /pulling_arm/robot_description" in report
     start = scene(tmp_path, 1, 1, "start")
-    for ranges, rgb in MUSCLES.values():  # each muscle where the camera puts its box, and only there
-        corners = CAMERA.pixels(np.array([[x, y, z] for x in ranges[0] for y in ranges[1] for z in ranges[2]]))
-        found = muscle_pixels(start, rgb)[:, ::-1]  # (column, row)
+    for ranges, rgb in MUSCLES.values():  # each muscle where the cell view puts its box, and only there
+        corners = CELL_CAMERA.pixels(np.array([[x, y, z] for x in ranges[0] for y in ranges[1] for z in ranges[2]]))
+        found = muscle_pixels(start[:, :CELL_CAMERA.width], rgb)[:, ::-1]  # (column, row)
         assert len(found) > 5000
         assert np.all(found >= corners.min(axis=0) - 1) and np.all(found <= corners.max(axis=0) + 1)
     # Nothing moves during passage 1's cut; the cutting arm swings during passage 2's.
@@ -298,6 +307,8 @@ def test_scene_pictures_show_the_recorded_cell(bags: dict[int, Path], tmp_path: 
     # The arms from the bag's robot_description (prefixed links) are the arms from the package's URDF.
     for passage, instant in ((1, "start"), (2, "end")):
         np.testing.assert_array_equal(scene(tmp_path, 1, passage, instant), scene(tmp_path, 2, passage, instant))
+    # The overview: the last run's picture at the end of the middle passage (the first of two).
+    assert (tmp_path / OVERVIEW_FILE).read_bytes() == (tmp_path / "scene_2_passage_1_end.png").read_bytes()
 
 
 def test_bag_without_meat_markers_draws_the_cell_without_meat(tmp_path: Path,

@@ -10,7 +10,15 @@ from typing import Any
 from arms_cell.interfaces import topics
 from arms_cell.report.data import Run
 from arms_cell.report.figures import camera_frame_figure, force_position_figure, links_cut_figure, passage_figure
-from arms_cell.report.scenes import CAMERA, INSTANTS, MEAT_MARKERS, SIDE_CAMERA, write_pictures
+from arms_cell.report.scenes import (
+    CELL_CAMERA,
+    INSTANTS,
+    MEAT_MARKERS,
+    OVERVIEW_FILE,
+    Snapshot,
+    write_overview,
+    write_pictures,
+)
 
 REPORT_FILE = "report.md"
 MISSING = "-"
@@ -122,23 +130,31 @@ def _images(figures: list[tuple[Path | None, str]]) -> list[str]:
 
 def scene_section(runs: list[Run], out: Path) -> list[str]:
     """Render each run's snapshots into ``out`` and lay them out: a row per passage, a start and
-    an end column per run."""
+    an end column per run; and the overview, from the last run that has pictures."""
     cells: dict[tuple[int, int, str], str] = {}
+    last: list[tuple[Snapshot, Path]] = []
     for column, run in enumerate(runs, 1):
-        for snapshot, path in write_pictures(run.scenes, out, column):
+        written = write_pictures(run.scenes, out, column, run.label)
+        last = written or last
+        for snapshot, path in written:
             lacks = f" (not in the bag near then: {', '.join(snapshot.missing)})" if snapshot.missing else ""
             alt = f"{run.label}, passage {snapshot.passage}, {snapshot.instant} of the cut"
             cells[column, snapshot.passage, snapshot.instant] = (f"![{alt}]({path.name})<br>"
                                                                  f"t = {snapshot.t:.2f} s{lacks}")
     if not cells:
         return ["Not drawn: no passage is known (see Problems met)."]
-    text = [f"Rendered from the bag alone with PyBullet's software renderer ({CAMERA.width} x {CAMERA.height} px, "
-            "a fixed camera beyond the end of the cut, just above the meat, looking back along the valley; for a run "
-            "with the eye-in-hand camera, whose arm stands there, from beside it on muscle B's side, higher: "
-            f"eye {list(SIDE_CAMERA.eye)} m), at the first and last period of each "
-            "passage's cutting phase: the arms at the joint positions recorded then, the meat from the muscles' "
-            f"surfaces on {MEAT_MARKERS}, the aponeurosis links from {topics.LINK_MARKERS.name} (green intact, "
-            "red cut) and the table. The arms' models:", ""]
+    overview = write_overview(last, out)
+    text = ["Rendered from the bag alone with PyBullet's software renderer (two views of "
+            f"{CELL_CAMERA.width} x {CELL_CAMERA.height} px side by side: the whole cell from a fixed camera at "
+            f"{list(CELL_CAMERA.eye)} m, and the valley from a camera that follows the knife, behind its tip, above "
+            "it and on muscle B's side), at the first and last period of each passage's cutting phase: the arms "
+            "at the joint positions recorded then, placed by their models' forward kinematics (a thin rod per "
+            "link, a ball per joint, the knife as a blade), the muscles from their surfaces on "
+            f"{MEAT_MARKERS}, the aponeurosis links from {topics.LINK_MARKERS.name} (intact: green; cut: a yellow "
+            "stub at each node), the table and the floor; a legend under each picture."]
+    if overview is not None:
+        text[0] += f" {OVERVIEW_FILE} is the picture at the end of the middle passage of the last run."
+    text += ["", "The arms' models:", ""]
     text += [f"- {run.label}, {arm}: {source}" for run in runs for arm, source in run.scenes.arm_sources.items()]
     if lacking := [f"- {run.label}: {sentence}" for run in runs for sentence in run.scenes.not_shown]:
         text += ["", "Not shown:", ""] + lacking

@@ -1,6 +1,5 @@
-"""Pictures of the cell from given poses: PyBullet's software renderer (DIRECT mode,
-ER_TINY_RENDERER: no display, no GPU, nothing simulated) looking at arms loaded from their
-URDF, boxes and meshes of triangles.
+"""Pictures of the cell: PyBullet's software renderer (DIRECT mode, ER_TINY_RENDERER: no
+display, no GPU, nothing simulated) looking at rods, balls, boxes and meshes of triangles.
 
 Conventions: world frame, metres, radians. An image is (rows, columns, 3) uint8 RGB, row 0 at
 the top; a pixel coordinate is (column, row) from the image's top-left corner.
@@ -9,16 +8,19 @@ the top; a pixel coordinate is (column, row) from the image's top-left corner.
 from __future__ import annotations
 
 import math
-import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-#: PyBullet's limit of vertices in one mesh shape; a mesh is split into shapes below it.
-TRIANGLES_PER_SHAPE = 40_000
+#: A mesh is split into shapes of at most this many triangles: six vertices each (both
+#: windings), below PyBullet's limit of vertices in one mesh shape.
+TRIANGLES_PER_SHAPE = 20_000
+#: The light: its direction (towards it, world) mostly from above, soft (much ambient light).
+LIGHT = {"lightDirection": [-0.4, -0.6, 1.0], "lightAmbientCoeff": 0.55, "lightDiffuseCoeff": 0.5,
+         "lightSpecularCoeff": 0.05, "shadow": 0}
 
 
 @dataclass(frozen=True)
@@ -66,20 +68,28 @@ class Camera:
 
 
 @dataclass(frozen=True)
-class ArmPose:
-    """An arm to draw: its URDF (the text), its base pose and its joint positions."""
-
-    urdf: str
-    base_position: tuple[float, ...]  # m, world
-    base_rpy: tuple[float, ...]  # rad, roll-pitch-yaw of the base in the world
-    joints: dict[str, float]  # rad, by joint name; joints not named stay at 0
-
-
-@dataclass(frozen=True)
 class Mesh:
     """Triangles of one colour, drawn from both sides."""
 
     triangles: np.ndarray  # (T, 3, 3) vertices, m, world
+    rgba: tuple[float, float, float, float]  # in [0, 1]
+
+
+@dataclass(frozen=True)
+class Rods:
+    """Round rods (cylinders) of one radius and colour between the ends of each segment."""
+
+    segments: np.ndarray  # (S, 2, 3) ends, m, world; segments of zero length are left out
+    radius: float  # m
+    rgba: tuple[float, float, float, float]  # in [0, 1]
+
+
+@dataclass(frozen=True)
+class Balls:
+    """Spheres of one radius and colour."""
+
+    centres: np.ndarray  # (N, 3), m, world
+    radius: float  # m
     rgba: tuple[float, float, float, float]  # in [0, 1]
 
 
@@ -96,9 +106,16 @@ class Box:
 class SceneView:
     """Everything one picture shows."""
 
-    arms: tuple[ArmPose, ...] = ()
     meshes: tuple[Mesh, ...] = ()
+    rods: tuple[Rods, ...] = ()
+    balls: tuple[Balls, ...] = ()
     boxes: tuple[Box, ...] = ()
+
+
+def combined(*views: SceneView) -> SceneView:
+    """One scene of everything the ``views`` show."""
+    return SceneView(*(tuple(item for view in views for item in getattr(view, kind))
+                       for kind in ("meshes", "rods", "balls", "boxes")))
 
 
 def tube_triangles(segments: np.ndarray, radius: float) -> np.ndarray:
@@ -108,10 +125,7 @@ def tube_triangles(segments: np.ndarray, radius: float) -> np.ndarray:
     axis = segments[:, 1] - segments[:, 0]
     length = np.linalg.norm(axis, axis=1)
     segments, axis = segments[length > 0], axis[length > 0] / length[length > 0, None]
-    helper = np.eye(3)[np.argmin(np.abs(axis), axis=1)]  # the world axis least along the segment
-    u = np.cross(axis, helper)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    w = np.cross(axis, u)
+    u, w = _normals(axis)
     offsets = radius * np.stack([u, w, -u, -w], axis=1)  # (S, 4, 3) around the axis
     start, end = segments[:, :1] + offsets, segments[:, 1:] + offsets
     nxt = np.roll(np.arange(4), -1)
@@ -120,42 +134,84 @@ def tube_triangles(segments: np.ndarray, radius: float) -> np.ndarray:
     return np.concatenate([first, second], axis=1).reshape(-1, 3, 3)
 
 
+def slab_triangles(outline: np.ndarray, thickness: float) -> np.ndarray:
+    """A flat plate of ``thickness`` (m) whose mid-plane is the planar convex polygon
+    ``outline`` ((P, 3) corners in order, m): its two faces and its rim, (4 P - 4, 3, 3) vertices, m."""
+    outline = np.asarray(outline, dtype=float)
+    normal = np.cross(outline[1] - outline[0], outline[2] - outline[0])
+    offset = thickness / 2.0 * normal / np.linalg.norm(normal)
+    fan = np.arange(1, len(outline) - 1)
+    faces = [np.stack([np.broadcast_to(side[0], (len(fan), 3)), side[fan], side[fan + 1]], axis=1)
+             for side in (outline + offset, outline - offset)]
+    nxt = np.roll(np.arange(len(outline)), -1)
+    top, bottom = outline + offset, outline - offset
+    rim = [np.stack([top, bottom, bottom[nxt]], axis=1), np.stack([top, bottom[nxt], top[nxt]], axis=1)]
+    return np.concatenate([*faces, *rim])
+
+
 def render(scene: SceneView, camera: Camera) -> np.ndarray:
     """The scene as ``camera`` sees it: (camera.height, camera.width, 3) uint8 RGB on white."""
     client = BulletClient(connection_mode=pybullet.DIRECT)
     try:
-        with tempfile.TemporaryDirectory() as directory:
-            for i, arm in enumerate(scene.arms):
-                _add_arm(client, arm, Path(directory) / f"arm_{i}.urdf")
         for box in scene.boxes:
-            shape = client.createVisualShape(pybullet.GEOM_BOX, halfExtents=box.half_extents, rgbaColor=box.rgba)
-            client.createMultiBody(0.0, -1, shape, basePosition=box.centre)
+            _add_shape(client, client.createVisualShape(pybullet.GEOM_BOX, halfExtents=box.half_extents,
+                                                        rgbaColor=box.rgba), box.centre)
+        for rods in scene.rods:
+            _add_rods(client, rods)
+        for balls in scene.balls:
+            shape = client.createVisualShape(pybullet.GEOM_SPHERE, radius=balls.radius, rgbaColor=balls.rgba)
+            for centre in np.asarray(balls.centres, dtype=float).reshape(-1, 3):
+                _add_shape(client, shape, centre)
         for mesh in scene.meshes:
             for first in range(0, len(mesh.triangles), TRIANGLES_PER_SHAPE):
                 _add_triangles(client, mesh.triangles[first:first + TRIANGLES_PER_SHAPE], mesh.rgba)
         _, _, rgba, _, _ = client.getCameraImage(
             camera.width, camera.height, viewMatrix=camera.view_matrix().T.ravel().tolist(),
-            projectionMatrix=camera.projection_matrix().T.ravel().tolist(), renderer=pybullet.ER_TINY_RENDERER)
+            projectionMatrix=camera.projection_matrix().T.ravel().tolist(), renderer=pybullet.ER_TINY_RENDERER,
+            **LIGHT)
     finally:
         client.disconnect()
     return np.reshape(np.asarray(rgba, dtype=np.uint8), (camera.height, camera.width, 4))[..., :3].copy()
 
 
-def _add_arm(client: BulletClient, arm: ArmPose, path: Path) -> None:
-    """Load the arm's URDF (written to ``path``) at its base pose and set its joints."""
-    path.write_text(arm.urdf)
-    body = client.loadURDF(str(path), basePosition=list(arm.base_position),
-                           baseOrientation=pybullet.getQuaternionFromEuler(list(arm.base_rpy)), useFixedBase=True)
-    for joint in range(client.getNumJoints(body)):
-        name = client.getJointInfo(body, joint)[1].decode()
-        if name in arm.joints:
-            client.resetJointState(body, joint, arm.joints[name])
+def _normals(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors square to each unit ``axis`` (S, 3) and to each other, (S, 3) each."""
+    helper = np.eye(3)[np.argmin(np.abs(axis), axis=1)]  # the world axis least along the segment
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    return u, np.cross(axis, u)
+
+
+def _add_shape(client: BulletClient, shape: int, position: np.ndarray | tuple[float, ...],
+               orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)) -> None:
+    """A body of the visual shape at the pose (nothing simulated: no mass, no collision shape)."""
+    client.createMultiBody(0.0, -1, shape, basePosition=list(position), baseOrientation=list(orientation))
+
+
+def _add_rods(client: BulletClient, rods: Rods) -> None:
+    """A cylinder (PyBullet's are along their z) along each segment of non-zero length."""
+    for start, end in np.asarray(rods.segments, dtype=float).reshape(-1, 2, 3):
+        axis = end - start
+        length = float(np.linalg.norm(axis))
+        if length == 0.0:
+            continue
+        z = axis / length
+        x, y = (v[0] for v in _normals(z[None]))
+        orientation = pin.Quaternion(np.column_stack([x, y, z])).coeffs()  # x, y, z, w
+        shape = client.createVisualShape(pybullet.GEOM_CYLINDER, radius=rods.radius, length=length,
+                                         rgbaColor=rods.rgba)
+        _add_shape(client, shape, (start + end) / 2.0, orientation)
 
 
 def _add_triangles(client: BulletClient, triangles: np.ndarray, rgba: tuple[float, ...]) -> None:
-    """One visual shape of the triangles, each with both windings (the renderer culls back faces)."""
-    front = np.arange(3 * len(triangles)).reshape(-1, 3)
-    indices = np.concatenate([front, front[:, ::-1]]).ravel()
-    shape = client.createVisualShape(pybullet.GEOM_MESH, vertices=triangles.reshape(-1, 3).tolist(),
-                                     indices=indices.tolist(), rgbaColor=list(rgba))
+    """One visual shape of the triangles, each twice: with both windings (the renderer culls back
+    faces), each with its face's normal on that side (flat shading)."""
+    triangles = np.asarray(triangles, dtype=float)
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    vertices = np.concatenate([triangles, triangles[:, ::-1]]).reshape(-1, 3)
+    shape = client.createVisualShape(pybullet.GEOM_MESH, vertices=vertices.tolist(),
+                                     indices=list(range(len(vertices))),
+                                     normals=np.repeat(np.concatenate([normals, -normals]), 3, axis=0).tolist(),
+                                     rgbaColor=list(rgba))
     client.createMultiBody(0.0, -1, shape)
