@@ -10,10 +10,11 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+import ray
 import yaml
 
 import arms_cell
@@ -25,6 +26,7 @@ from arms_cell.study.execute import execute_run
 from arms_cell.study.plan import RunPlan, plan_runs
 from arms_cell.study.results import finished_records, save_result
 from arms_cell.study.spec import parse_study
+from waiting import wait_until
 
 pytestmark = pytest.mark.slow
 YOUNG, FORCE = "tissue.material.young_modulus", "pulling_controller.desired_force"
@@ -36,7 +38,6 @@ OWN = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", 
 @pytest.fixture(scope="module")
 def local_ray(tmp_path_factory) -> Iterator[None]:
     """A local Ray with 2 CPUs whose workers import this arms_cell and this test module."""
-    ray = pytest.importorskip("ray")
     roots = [str(Path(arms_cell.__file__).parents[1]), str(Path(__file__).parent)]
     os.environ["PYTHONPATH"] = os.pathsep.join([*roots, os.environ.get("PYTHONPATH", "")])
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
@@ -117,19 +118,35 @@ def sleepy(plan: RunPlan, run_dir: str, domain: int | None) -> dict:
     return execute_run(plan, run_dir, domain)
 
 
+def inside(thread: threading.Thread, function: Callable) -> bool:
+    """Whether ``thread`` is running ``function`` now (a frame of its code is on the thread's stack)."""
+    frame = sys._current_frames().get(thread.ident)
+    while frame is not None and frame.f_code is not function.__code__:
+        frame = frame.f_back
+    return frame is not None
+
+
 def test_ctrl_c_stops_the_sweep_keeping_the_finished_runs(local_ray, tmp_path) -> None:
     plans = plan_runs(parse_study({"set": SHORT, "grid": {FORCE: [80, 90, 110]}}, "s.yaml", tmp_path))
     out = tmp_path / "out"
+    interrupted: list[float] = []  # when Ctrl-C was sent
+
+    def interrupt() -> None:
+        """Ctrl-C once the sweep is back from reporting the second run (waiting for the sleeper)."""
+        wait_until(lambda: not inside(threading.main_thread(), on_result), 60, "the sweep to leave on_result")
+        interrupted.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
 
     def on_result(plan: RunPlan, result: dict) -> None:
         save_result(out, plan, result)
         if len(finished_records(out, plans)) == 2:  # the two quick runs are done, the sleeper is not
-            threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+            threading.Thread(target=interrupt, daemon=True).start()
 
-    start = time.perf_counter()
     with RaySession(RayOptions(workers=2)) as session:
         assert not run_plans(plans, out, session, 600.0, on_result, execute=sleepy)
-    assert time.perf_counter() - start < 30.0
+    # A hang detector, not a speed goal: the sleeper's worker is killed, not awaited (600 s);
+    # stopping takes seconds, and a minute is beyond what any healthy machine needs.
+    assert time.perf_counter() - interrupted[0] < 60.0
     assert {r["factors"][FORCE] for r in finished_records(out, plans).values()} == {80, 110}
     assert not (out / "runs" / plans[1].key).exists()
 
@@ -141,7 +158,9 @@ def test_two_graph_runs_at_once_on_their_own_domains_agree_with_the_in_process_c
     spec = write_spec(tmp_path / "s.yaml", {FORCE: [80, 120]})
     out = tmp_path / "out"
     assert cli.main([str(spec), "--out", str(out), "--workers", "2", "--runner", "graph"]) == 0
-    for record in map(json.loads, map(Path.read_text, out.glob("runs/*/record.json"))):
+    records = [json.loads(path.read_text()) for path in out.glob("runs/*/record.json")]
+    assert sorted(record["factors"][FORCE] for record in records) == [80, 120]
+    for record in records:
         folder = out / "runs" / record["key"]
         assert (folder / "bag").is_dir()
         graph = json.loads((folder / "summary.json").read_text())
