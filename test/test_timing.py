@@ -379,18 +379,20 @@ def test_the_last_valid_command_for_a_step_is_the_one_integrated(gate: CommandGa
 
 @pytest.mark.parametrize("delay", [1, 2])
 def test_with_a_delay_period_k_integrates_the_answers_to_state_k_minus_d(delay: int) -> None:
-    """For random arrival orders over a window of states: every answer arrives stamped for the
-    state it answers, at any state from that one on while it is still awaited; period k takes
-    exactly the answers to k - d, the hold (None) while k < d."""
+    """For random arrival orders over a window of states: each arm's answer to state s arrives
+    once, stamped s, while the sim is at a random state of s ... s + d (it is awaited until
+    period s + d); period k takes exactly the answers to k - d, the hold (None) while k < d."""
     rng = np.random.default_rng(delay)
     gate = make_gate(delay)
-    for state in range(delay):
-        assert gate.missing(state) == [] and gate.take(state) is None
-    for state in range(delay, 60):
-        for answered in range(max(0, state - delay), state + 1):  # the answers the sim may hold
-            for arm in rng.permutation(["cutting_arm", "pulling_arm"]):
-                if rng.random() < 0.7 or answered == state - delay:
-                    assert gate.offer(str(arm), answered, state, [float(answered)] * 7) is None
+    arrival = {(arm, s): s + int(rng.integers(0, delay + 1)) for arm in ("cutting_arm", "pulling_arm")
+               for s in range(60)}
+    for state in range(60):
+        for arm, answered in sorted(arrival, key=lambda _: rng.random()):
+            if arrival[arm, answered] == state:
+                assert gate.offer(arm, answered, state, [float(answered)] * 7) is None
+        if state < delay:
+            assert gate.missing(state) == [] and gate.take(state) is None
+            continue
         assert gate.missing(state) == []
         commands = gate.take(state)
         assert set(commands) == {"cutting_arm", "pulling_arm"}

@@ -80,14 +80,12 @@ class CommandGate:
         return [arm for arm in self.guards if arm not in held]
 
     def take(self, state: int) -> dict[str, np.ndarray] | None:
-        """The commands period ``state`` integrates, None while state < delay (the hold); the
-        commands for earlier steps are dropped."""
+        """The commands period ``state`` integrates, None while state < delay (the hold); they
+        are held no more (:meth:`offer` takes no older step, so nothing older is left)."""
         source = command_source(state, self.delay)
         if source is None:
             return None
-        commands = self.held.pop(source, {})
-        self.held = {step: held for step, held in self.held.items() if step > source}
-        return commands
+        return self.held.pop(source, {})
 
 
 class RateLimitedLog:
