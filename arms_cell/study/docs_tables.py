@@ -91,6 +91,9 @@ RUNS: dict[str, DocRun] = {r.name: r for r in [
     DocRun("exp1_fit_all", 1, ("supervisor.fit_level_band=0",), "`supervisor.fit_level_band=0` (fit to every point)"),
     DocRun("exp2_retreat_high", 2, ("supervisor.retreat_clearance=0.03",),
            "`supervisor.retreat_clearance=0.03` (retreat to the approach height)"),
+    DocRun("exp2_delay0", 2, ("sim.command_delay=0",), "`sim.command_delay=0` (zero-delay co-simulation)"),
+    DocRun("exp2_2ms", 2, ("sim.control_period=0.002",)),
+    DocRun("exp2_5ms", 2, ("sim.control_period=0.005",)),
     DocRun("camera_exp2", 2, ("vision.source=camera",)),
     DocRun("camera_exp1", 1, ("vision.source=camera",)),
 ]}
@@ -263,6 +266,27 @@ def results_variations(root: Path) -> str:
     return "\n\n".join([table, _source_note(root, VARIATIONS)])
 
 
+#: The timing table's rows: the default (1 ms, FRI's one-period delay), zero delay, 2 and 5 ms.
+TIMINGS = ["exp2", "exp2_delay0", "exp2_2ms", "exp2_5ms"]
+
+
+def timing_results(root: Path) -> str:
+    """Experiment 2 at each command delay and control period of :data:`TIMINGS`: the claims'
+    figures per passage, and the in-process real-time factor of the run."""
+    rows = []
+    for name in TIMINGS:
+        s, record = load_run(root, name)
+        values = record["values"]
+        rows.append([RUNS[name].title, f"{values['sim.control_period'] * MM:g} ms", values["sim.command_delay"],
+                     _outcome(s), "/".join(str(p["links_cut"]) for p in s["passages"]),
+                     _per_passage(s, "tracking_error_rms_m", 2, MM), _per_passage(s, "tracking_error_max_m", 2, MM),
+                     _pull_range(s), _damage(s), f"×{s['real_time_factor']:.2f}"])
+    table = _table(["change (`--set`)", "control period", "command delay (periods)", "outcome",
+                    "links cut per passage", "RMS per passage (mm)", "max per passage (mm)",
+                    "pull, passage means (N)", "muscle damage", "in process (run's own, `make docs-data` load)"], rows)
+    return "\n\n".join([table, _source_note(root, TIMINGS)])
+
+
 def camera_results(root: Path) -> str:
     """The eye-in-hand camera mode against the geometric one, per passage (experiment 2), and
     experiment 1 in camera mode."""
@@ -362,8 +386,19 @@ def bench_graph(root: Path) -> str:
     per_node = _table(["node", *[f"{run['name']}: process CPU / loop chain CPU (ms per period)" for run in runs]],
                       [[f"`{node}`", *[(f"{run['node_cpu_ms'][node]['cpu']:.3f} / {run['node_cpu_ms'][node]['chain']:.3f}"
                                         if node in run["node_cpu_ms"] else "—") for run in runs]] for node in nodes])
+    modelled = [run for run in runs if run.get("model_period_ms")]
+    cores = list(dict.fromkeys(c for run in modelled for c in run["model_period_ms"]))
+    model = _table(["configuration", *[f"{c} cores" for c in cores]],
+                   [[run["name"], *[f"×{run['control_period_s'] * MM / run['model_period_ms'][c]:.2f}"
+                                    if c in run["model_period_ms"] else "—" for c in cores]] for run in modelled])
     measured = " ".join(note for note in notes if note.startswith("Measured"))
-    return "\n\n".join([table, per_node, f"From `{path.as_posix()}`. {measured}"])
+    parts = [table, per_node]
+    if modelled:
+        parts += ["The graph's real-time factor these per-node costs give on more cores (`period_model` of "
+                  "`benchmarks/bench_graph.py`: a period lasts the longest of the total CPU over the cores, the "
+                  "critical path sim → cutting controller — their sum at zero delay, the longer of the two at a "
+                  "one-period delay — and the busiest process):", model]
+    return "\n\n".join([*parts, f"From `{path.as_posix()}`. {measured}"])
 
 
 # --- studies ----------------------------------------------------------------------------------
@@ -423,6 +458,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "results-defaults": results_defaults,
     "results-variations": results_variations,
     "camera-results": camera_results,
+    "timing-results": timing_results,
     "camera-cost": measured(DATA / "benchmarks.yaml", "camera_cost"),
     "backends": measured(DATA / "benchmarks.yaml", "backends"),
     "speed": measured(DATA / "benchmarks.yaml", "speed"),
