@@ -34,7 +34,7 @@ from arms_cell.cell.bag_summary import summary_from_bag
 from arms_cell.cell.cli import print_summary, write_run_parameters, write_summary
 from arms_cell.cell.preflight import check_cell
 from arms_cell.config.cell import CellParams
-from arms_cell.config.cli import add_parameter_arguments, parameters_of
+from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.resources import PACKAGE_NAME
@@ -50,6 +50,9 @@ def cell_nodes(params: CellParams) -> list[str]:
     extra = CAMERA_NODES if params.vision.source == "camera" else []
     return [*NODES[:-1], *extra, NODES[-1]]
 STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
+#: The progress line: redrawn in place every TTY_PERIOD s on a terminal; elsewhere (a log, a
+#: pipe) written as a whole line when the phase or passage changes, and every LOG_PERIOD s.
+TTY_PERIOD, LOG_PERIOD = 0.5, 10.0
 
 
 class Interrupted(Exception):
@@ -92,6 +95,8 @@ class Progress:
     failure: str = ""
     sim_ended: bool = False  # the sim holds the last state of the run (it ends it itself)
     last_print: float = field(default=0.0)
+    shown: tuple[str, str] = ("", "")  # the phase and passage of the last line written
+    open_line: bool = False  # a line redrawn in place is on the terminal, not yet ended
 
 
 def node_command(name: str, params_file: Path) -> list[str]:
@@ -134,6 +139,7 @@ class Launcher:
         self.out: Path = args.out
         self.processes: list[NodeProcess] = []
         self.progress = Progress()
+        self.tty = sys.stdout.isatty()
         self.env = node_environment(args.domain)
 
     # -- processes --------------------------------------------------------------------------
@@ -197,7 +203,8 @@ class Launcher:
                     self.wait_ready(node, self.out / "bag" / ".ready")
             end = self.watch(monitor, params)
         except Interrupted:
-            print("\ncell: interrupted; stopping every node", file=sys.stderr)
+            self.end_progress_line()
+            print("cell: interrupted; stopping every node", file=sys.stderr)
             self.finish_recording(monitor, pause=True)
             self.stop()
             return ExitCode.INTERRUPTED
@@ -240,19 +247,21 @@ class Launcher:
             self.show_progress()
             dead = self.dead()
             if dead is not None:
-                print(f"\ncell: node '{dead.name}' ended with exit code {dead.process.returncode}; "
+                self.end_progress_line()
+                print(f"cell: node '{dead.name}' ended with exit code {dead.process.returncode}; "
                       f"stopping the others. Its last lines:\n{dead.tail()}", file=sys.stderr)
                 self.await_safe_stop(params)
                 self.finish_recording(monitor, pause=False)
                 self.stop()
                 return RunEnd.NODE_FAILED
             if self.progress.sim_ended:
-                print()
+                self.end_progress_line()
                 self.finish_recording(monitor, pause=True)
                 self.stop()
                 return RunEnd.FINISHED
             if max_wall and time.monotonic() - start > max_wall:
-                print(f"\ncell: no end after {max_wall:.0f} s of wall time; stopping", file=sys.stderr)
+                self.end_progress_line()
+                print(f"cell: no end after {max_wall:.0f} s of wall time; stopping", file=sys.stderr)
                 self.finish_recording(monitor, pause=True)
                 self.stop()
                 return RunEnd.WALL_TIMEOUT
@@ -276,22 +285,40 @@ class Launcher:
         self.stop(["recorder"])
 
     def show_progress(self) -> None:
+        """The progress line: redrawn in place on a terminal, else whole lines (TTY_PERIOD, LOG_PERIOD)."""
         p = self.progress
         now = time.monotonic()
-        if now - p.last_print < 0.5:
+        state = (p.phase, p.passage)
+        due = (now - p.last_print >= TTY_PERIOD if self.tty
+               else state != p.shown or now - p.last_print >= LOG_PERIOD)
+        if not due:
             return
-        p.last_print = now
-        print(f"\rcell: {p.phase:8s} passage {p.passage}  links intact {p.links_intact:>3}  "
-              f"sim {float(p.sim_time):7.2f} s  x{p.rtf} real time ", end="", flush=True)
+        p.last_print, p.shown = now, state
+        line = (f"cell: {p.phase:8s} passage {p.passage}  links intact {p.links_intact:>3}  "
+                f"sim {float(p.sim_time):7.2f} s  x{p.rtf} real time")
+        if self.tty:
+            print(f"\r{line} ", end="", flush=True)
+            p.open_line = True
+        else:
+            print(line, flush=True)
+
+    def end_progress_line(self) -> None:
+        """End the line redrawn in place on the terminal, if one is open (before other output)."""
+        if self.progress.open_line:
+            print(flush=True)
+            self.progress.open_line = False
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="cell", description=__doc__.splitlines()[0])
-    parser.add_argument("--experiment", type=int, choices=(1, 2), default=2)
-    parser.add_argument("--out", type=Path, required=True)
+    parser = argparse.ArgumentParser(prog="cell", **help_text(__doc__))
+    parser.add_argument("--experiment", type=int, choices=(1, 2), default=2,
+                        help="1: the guide line fixed at each passage's start; 2 (default): corrected online "
+                             "from the camera")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created)")
     add_parameter_arguments(parser)
-    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID for every node (0-101)")
-    parser.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit of the run, s (0: none)")
+    parser.add_argument("--domain", type=int, default=None, metavar="N", help="ROS_DOMAIN_ID for every node (0-101)")
+    parser.add_argument("--timeout", type=float, default=900.0, metavar="S",
+                        help="wall-clock limit of the run, s (default 900; 0: none)")
     args = parser.parse_args(argv)
     if args.domain is not None and not 0 <= args.domain <= 101:
         print(f"cell: error: --domain {args.domain} is outside 0-101", file=sys.stderr)

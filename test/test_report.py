@@ -388,8 +388,10 @@ def test_bag_without_parameters_falls_back_to_the_default(tmp_path: Path,
 
 @pytest.mark.integration
 def test_report_needs_no_ros_graph_nor_the_simulator() -> None:
-    # pybullet is loaded, as the scene pictures' renderer only (arms_cell.report.scene_render).
+    # pybullet is loaded, as the scene pictures' renderer only (arms_cell.report.scene_render, by
+    # arms_cell.sim.bullet, which keeps pybullet's own lines off the output); nothing else of the sim.
     probe = ("import sys, arms_cell.report.cli; "
-             "print(' '.join(m for m in ('rclpy', 'numba', 'arms_cell.sim') if m in sys.modules))")
+             "print(' '.join(m for m in sorted(sys.modules) if m in ('rclpy', 'numba') "
+             "or m.startswith('arms_cell.sim.') and m != 'arms_cell.sim.bullet'))")
     loaded = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True).stdout
     assert loaded.strip() == "", f"the report loads {loaded.strip()}"

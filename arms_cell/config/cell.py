@@ -17,7 +17,7 @@ from typing import Any
 from arms_cell.config.arms import CAMERA_ARM_DEFAULTS, PULLING_ARM_DEFAULTS, ArmParams
 from arms_cell.config.camera import CameraParams, VisionParams
 from arms_cell.config.control import CameraControllerParams, CuttingControllerParams, PullingControllerParams
-from arms_cell.config.files import layered_values
+from arms_cell.config.files import layered_values, unknown_name
 from arms_cell.config.recorder import RecorderParams
 from arms_cell.config.sim import LockstepParams, RunParams, SimParams
 from arms_cell.config.spec import ParamGroup, ParamSpec, nested
@@ -131,7 +131,7 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
     origin = origin or {}
     for name, value in values.items():
         if name not in SPECS_BY_NAME:
-            raise ConfigError(name, value, "a known parameter name (see README, 'Parameters')", origin.get(name))
+            raise ConfigError(name, value, unknown_name(name, SPECS_BY_NAME), origin.get(name))
     try:
         return CellParams.from_values(values)
     except ConfigError as error:

@@ -27,7 +27,7 @@ def help_text(doc: str) -> dict[str, Any]:
     summary = re.sub(r"^``[\w-]+``:\s*", "", paragraphs[0])
     kept = [summary[:1].upper() + summary[1:]] + [p for p in paragraphs[1:] if not p.startswith(" ")]
     plain = [_ROLE.sub(r"\1", _LITERAL.sub(r"\1", " ".join(p.split()))) for p in kept]
-    return {"description": "\n\n".join(textwrap.fill(p, width) for p in plain),
+    return {"description": "\n\n".join(textwrap.fill(p, width, break_on_hyphens=False) for p in plain),
             "formatter_class": argparse.RawDescriptionHelpFormatter}
 
 

@@ -13,6 +13,7 @@ by each ``--set``: a layer changes only the names it gives.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,30 @@ from arms_cell.errors import ConfigError, ModelFileError
 WILDCARD_NODE = "/**"
 #: Parameters every ROS node has; a cell's parameter file may set them, the cell ignores them.
 NODE_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+#: At most this many names in the "did you mean" of an unknown parameter name.
+SUGGESTIONS = 3
+
+
+def suggested_names(name: str, known: Iterable[str]) -> list[str]:
+    """The known names ``name`` was probably meant to be, closest first: those with its last
+    part (``cut_speed`` -> ``supervisor.cut_speed``), else those spelt nearly as it is."""
+    known = list(known)
+    leaf = name.rsplit(".", 1)[-1]
+    same_leaf = [k for k in known if k.rsplit(".", 1)[-1] == leaf]
+    if same_leaf:
+        return difflib.get_close_matches(name, same_leaf, n=SUGGESTIONS, cutoff=0.0)
+    return difflib.get_close_matches(name, known, n=SUGGESTIONS, cutoff=0.8)
+
+
+def unknown_name(name: str, known: Iterable[str]) -> str:
+    """What a :class:`ConfigError` says is allowed instead of the unknown parameter ``name``:
+    a known name, with the likely ones (``did you mean ...``) where there are any."""
+    allowed = "a known parameter name (see README, 'Parameters')"
+    suggested = [f"'{k}'" for k in suggested_names(name, known)]
+    if not suggested:
+        return allowed
+    listed = suggested[0] if len(suggested) == 1 else ", ".join(suggested[:-1]) + " or " + suggested[-1]
+    return f"{allowed}; did you mean {listed}?"
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -117,7 +142,7 @@ def layered_values(files: Iterable[str | Path], assignments: Iterable[str], node
             if name in NODE_PARAMETERS:
                 continue
             if name not in known:
-                raise ConfigError(name, value, "a known parameter name (see README, 'Parameters')", source)
+                raise ConfigError(name, value, unknown_name(name, known), source)
             values[name] = value
             origin[name] = source
     return values, origin

@@ -16,6 +16,7 @@ import sys
 from collections import Counter
 from pathlib import Path
 
+from arms_cell.config.cli import help_text
 from arms_cell.errors import ArmsCellError
 from arms_cell.report.data import Run, load_run
 from arms_cell.report.document import write_report
@@ -33,9 +34,9 @@ def label_runs(runs: list[Run]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="report", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="report", **help_text(__doc__))
     parser.add_argument("bags", nargs="+", type=Path, metavar="BAG_DIR", help="rosbag2 directory of a run")
-    parser.add_argument("--out", type=Path, required=True, help="output folder (report.md and PNGs)")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (report.md and PNGs)")
     args = parser.parse_args(argv)
     runs = []
     for bag in args.bags:

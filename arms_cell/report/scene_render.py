@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
+
+from arms_cell.sim.bullet import BulletClient, pybullet
 
 #: A mesh is split into shapes of at most this many triangles: six vertices each (both
 #: windings), below PyBullet's limit of vertices in one mesh shape.

@@ -22,6 +22,7 @@ import sys
 import time
 from pathlib import Path
 
+from arms_cell.config.cli import help_text
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.study.cluster import GRAPH_DOMAINS, RayOptions, RaySession, run_plans
@@ -44,9 +45,9 @@ def _positive(kind: type) -> type:
 
 def parser() -> argparse.ArgumentParser:
     """The command line of ``sweep``."""
-    p = argparse.ArgumentParser(prog="sweep", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="sweep", **help_text(__doc__))
     p.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the study (README, 'Studies')")
-    p.add_argument("--out", type=Path, required=True, help="output folder (rerun into it to resume)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (rerun into it to resume)")
     p.add_argument("--address", default=None,
                    help="an existing Ray cluster (e.g. HEAD:6379, from `ray start --head`); default: a local Ray")
     p.add_argument("--workers", type=_positive(int), default=None,
