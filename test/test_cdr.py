@@ -14,7 +14,8 @@ from rclpy.serialization import deserialize_message
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
-from visualization_msgs.msg import Marker
+from geometry_msgs.msg import Point
+from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag.cdr import ENCAPSULATION, leading_stamp_ns, leads_with_time, serialize
 from arms_cell.config.camera import CameraParams
@@ -75,13 +76,16 @@ def executor() -> Iterator[SingleThreadedExecutor]:
     rclpy.shutdown(context=context)
 
 
-def delivered(executor: SingleThreadedExecutor, message: object, timeout_s: float = 10.0) -> bytes:
-    """The bytes a raw subscription receives when its own node publishes ``message``."""
+def delivered(executor: SingleThreadedExecutor, message: object, timeout_s: float = 10.0,
+              message_type: type | None = None) -> bytes:
+    """The bytes a raw subscription receives when its own node publishes ``message`` (a
+    message, or CDR bytes of ``message_type``)."""
     (node,) = executor.get_nodes()
-    topic = f"/test_cdr/{type(message).__name__.lower()}_{time.monotonic_ns()}"
+    kind = message_type or type(message)
+    topic = f"/test_cdr/{kind.__name__.lower()}_{time.monotonic_ns()}"
     received: list[bytes] = []
-    subscription = node.create_subscription(type(message), topic, received.append, LOCKSTEP_QOS, raw=True)
-    publisher = node.create_publisher(type(message), topic, LOCKSTEP_QOS)
+    subscription = node.create_subscription(kind, topic, received.append, LOCKSTEP_QOS, raw=True)
+    publisher = node.create_publisher(kind, topic, LOCKSTEP_QOS)
     try:
         publisher.publish(message)
         deadline = time.monotonic() + timeout_s
@@ -94,14 +98,29 @@ def delivered(executor: SingleThreadedExecutor, message: object, timeout_s: floa
         node.destroy_subscription(subscription)
 
 
+def with_point_objects(message: object) -> object:
+    """``message`` with each marker's points as Point objects, as rclpy can publish it (the
+    meat markers hold them as one array, convert.marker's points_as_array)."""
+    if isinstance(message, MarkerArray):
+        return MarkerArray(markers=[with_point_objects(m) for m in message.markers])
+    if isinstance(message, Marker) and isinstance(message.points, np.ndarray):
+        copy = deserialize_message(serialize(message), Marker)  # every field, points as objects
+        assert copy.points and all(isinstance(p, Point) for p in copy.points)
+        return copy
+    return message
+
+
 @pytest.mark.parametrize("name", list(samples()))
 def test_serialize_gives_the_bytes_fast_dds_delivers(executor: SingleThreadedExecutor, name: str) -> None:
     message = samples()[name]
-    ours, theirs = serialize(message), delivered(executor, message)
+    ours, theirs = serialize(message), delivered(executor, with_point_objects(message))
     assert ours.startswith(ENCAPSULATION)
     padding = len(theirs) - len(ours)  # Fast DDS pads a datagram to a multiple of 4 bytes
     assert 0 <= padding < 4 and theirs == ours + bytes(padding), name
     assert serialize(deserialize_message(ours, type(message))) == ours  # rclpy reads them back whole
+    if name == "meat":  # rclpy cannot publish the array-holding message itself, only its bytes
+        assert isinstance(message.markers[0].points, np.ndarray)
+        assert delivered(executor, ours, message_type=MarkerArray) == theirs
 
 
 def test_independent_readers_decode_the_bytes_exactly() -> None:
@@ -121,7 +140,7 @@ def test_independent_readers_decode_the_bytes_exactly() -> None:
     meat = samples()["meat"]
     decoded = store.deserialize_cdr(serialize(meat), "visualization_msgs/msg/MarkerArray")
     assert [[(p.x, p.y, p.z) for p in m.points] for m in decoded.markers] == [
-        [(p.x, p.y, p.z) for p in m.points] for m in meat.markers]
+        [tuple(p) for p in m.points.tolist()] for m in meat.markers]
 
 
 def test_the_leading_stamp_is_read_from_the_bytes() -> None:

@@ -2,7 +2,9 @@
 
 :func:`serialize` writes a message built with the rosidl-generated Python classes (any object
 whose class has ``get_fields_and_field_types()``, as ``sensor_msgs.msg.JointState`` has; this
-module imports no ROS package) as ROS 2's default RMW does: plain CDR (XCDR1), little endian,
+module imports no ROS package) as ROS 2's default RMW does. A sequence of flat messages (Point,
+ColorRGBA: fields of one primitive type) may be held as an (N, fields) numpy array of that type
+instead of N message objects (rclpy cannot publish such a message; its bytes can be): plain CDR (XCDR1), little endian,
 after the 4-byte encapsulation header ``00 01 00 00``; each primitive aligned to its size (at
 most 8) from the end of the header, strings as a uint32 length counting a closing NUL, the
 characters and the NUL, sequences as a uint32 count and their elements, fixed arrays as their
@@ -136,6 +138,11 @@ def _sequence_writer(element: str, counted: bool) -> Writer:
             buffer += data
     elif "/" in element:
         def write_items(values: Any, buffer: bytearray) -> None:
+            if isinstance(values, np.ndarray):  # flat messages as (N, fields) rows of their primitive type
+                if values.size:
+                    _align(buffer, values.dtype.itemsize)
+                    buffer += np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<")).tobytes()
+                return
             if not values:
                 return
             flat = _flat_layout(type(values[0]))

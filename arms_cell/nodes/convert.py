@@ -153,16 +153,21 @@ def diagnostic_array(stamp: Time, statuses: list[DiagnosticStatus]) -> Diagnosti
 
 
 def marker(stamp: Time, ns: str, marker_id: int, kind: int, points: np.ndarray | None,
-           rgba: tuple[float, float, float, float], width: float = 1.0) -> Marker:
+           rgba: tuple[float, float, float, float], width: float = 1.0, points_as_array: bool = False) -> Marker:
     """A marker in the world frame through (M, 3) ``points`` (m): lines of ``width`` (m), or
-    triangles at scale 1; None deletes the marker (ns, id)."""
+    triangles at scale 1; None deletes the marker (ns, id). With ``points_as_array`` its points
+    are one (M, 3) float64 array, not M Point objects (about 1.5 µs each): such a message is
+    published as its CDR bytes (:func:`arms_cell.bag.cdr.serialize`), which rclpy sends as
+    they are (it cannot convert the array itself)."""
     msg = Marker(header=header(stamp), ns=ns, id=marker_id, type=kind,
-                 action=Marker.DELETE if points is None else Marker.ADD)
+                 action=Marker.DELETE if points is None else Marker.ADD,
+                 **({"check_fields": False} if points_as_array else {}))
     msg.pose.orientation.w = 1.0
     msg.scale.x = msg.scale.y = msg.scale.z = width
     msg.color = ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
     if points is not None:
-        msg.points = [point(p) for p in points]
+        msg.points = (np.array(points, dtype=np.float64).reshape(-1, 3) if points_as_array
+                      else [point(p) for p in points])
     return msg
 
 
@@ -179,9 +184,11 @@ def link_markers(stamp: Time, link_ends: np.ndarray, intact: np.ndarray) -> Mark
 
 def meat_markers(stamp: Time, surfaces: dict[str, np.ndarray]) -> MarkerArray:
     """Triangle lists of the muscles' surfaces ({"A": (T, 3, 3) triangle corners, m, ...}):
-    ns "meat", id 0 for A and 1 for B, one colour each."""
+    ns "meat", id 0 for A and 1 for B, one colour each; the points as arrays (:func:`marker`),
+    thousands a message."""
     return MarkerArray(markers=[
-        marker(stamp, "meat", i, Marker.TRIANGLE_LIST, triangles.reshape(-1, 3), MUSCLE_COLOURS[muscle])
+        marker(stamp, "meat", i, Marker.TRIANGLE_LIST, triangles.reshape(-1, 3), MUSCLE_COLOURS[muscle],
+               points_as_array=True)
         for i, (muscle, triangles) in enumerate(sorted(surfaces.items()))])
 
 

@@ -16,6 +16,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker
 
+from arms_cell.bag.cdr import serialize
 from arms_cell.cell.tasks import CuttingCommand
 from arms_cell.cell.timing import camera_schedule
 from arms_cell.config.cell import CellParams
@@ -32,6 +33,15 @@ if TYPE_CHECKING:  # the scene (PyBullet) is the sim's alone: the other nodes do
 
 #: A message and the topic it goes to.
 Publication = tuple[str, Any]
+#: The topics whose messages hold arrays rclpy cannot convert (:func:`arms_cell.nodes.convert.marker`'s
+#: ``points_as_array``): a node publishes them as their CDR bytes (:func:`wire`).
+AS_CDR = frozenset({topics.MEAT_MARKERS.name})
+
+
+def wire(name: str, message: Any) -> Any:
+    """What a node hands rclpy's ``publish`` for ``message`` on topic ``name``: the message, or
+    for the topics of :data:`AS_CDR` its CDR bytes (the same bytes rclpy would send)."""
+    return serialize(message) if name in AS_CDR else message
 #: The eye-in-hand camera's colour (H, W, 3) uint8 and depth (H, W) float32 images of a state.
 Images = tuple[np.ndarray, np.ndarray]
 

@@ -34,7 +34,7 @@ from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.publications import SimPublications, sim_status
+from arms_cell.nodes.publications import SimPublications, sim_status, wire
 from arms_cell.sim.scene import Scene
 
 #: Which node sends each arm's commands.
@@ -167,7 +167,7 @@ class SimNode(DrainingNode):
         """The state of the current step (:meth:`SimPublications.state`), each message as soon
         as it is built: what the controllers wait on first."""
         for name, msg in self.outputs.state(self.scene, self.scene.render_camera, self.status):
-            self.pubs[name].publish(msg)
+            self.pubs[name].publish(wire(name, msg))
         self.waiting_since = time.monotonic()
 
     # -- safe stop, services ----------------------------------------------------------------
