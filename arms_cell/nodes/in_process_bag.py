@@ -94,5 +94,4 @@ class InProcessBag:
             if name not in self.recorded:
                 continue
             data = serialize(message)
-            stamp = leading_stamp_ns(data) if leads_with_time(type(message)) else 0
-            self.writer.write(name, data, stamp if stamp > 0 else now_ns)
+            self.writer.write(name, data, leading_stamp_ns(data) if leads_with_time(type(message)) else now_ns)

@@ -12,8 +12,10 @@ not an executor round, and wakes about 200 times a second rather than at every m
 Time axis (the bag's log time, nanoseconds): for messages whose first field is a
 ``std_msgs/Header`` or a ``builtin_interfaces/Time`` (the stamped topics, and ``/clock``), the
 stamp read from the CDR bytes, i.e. the sim time of the state they describe, so lockstep
-messages line up exactly; for the others, and for a zero stamp, the node's clock at reception
-(sim time with ``use_sim_time``). The publish time is left equal to the log time.
+messages line up exactly (a zero stamp too: every stamp of the cell is a sim time, and the
+answers to the state at t = 0 arrive when the recorder's clock may be later); for the others,
+the node's clock at reception (sim time with ``use_sim_time``). The publish time is left equal
+to the log time.
 
 Readiness: once every subscription and the stop service exist, the node logs ``recorder ready``
 and then creates the empty file ``<recorder.output>/.ready`` (left in the bag directory; readers
@@ -104,11 +106,7 @@ class Recorder(Node):
         stamped = leads_with_time(cls)
 
         def write_one(data: bytes) -> None:
-            if stamped:
-                stamp = leading_stamp_ns(data)
-                write(topic, data, stamp if stamp > 0 else now().nanoseconds)
-            else:
-                write(topic, data, now().nanoseconds)
+            write(topic, data, leading_stamp_ns(data) if stamped else now().nanoseconds)
 
         self.loop.subscribe(cls, topic, write_one, qos_of(topic, depth), raw=True)
 
