@@ -76,14 +76,23 @@ def test_unknown_parameter_file(tmp_path) -> None:
     assert result.returncode == 2 and "nope.yaml: parameter file not found" in result.stderr
 
 
+#: The refusal of a command stamped for step 5 at each command delay d: the sim waits at the
+#: state of step d (with d = 1 it holds the arms over period 0 at once) for the answers to step 0.
+EARLY_STAMP_REFUSAL = {0: "stamped for step 5, the state is step 0: answers to step 0 are awaited",
+                       1: "stamped for step 5, the state is step 1: answers to steps 0..1 are awaited"}
+
+
 @pytest.mark.integration
-def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_path) -> None:
+@pytest.mark.parametrize("delay", sorted(EARLY_STAMP_REFUSAL))
+def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_path, delay: int) -> None:
     # The scripted exchange below must not be ended by the lockstep timeout: from the first state
     # to the sim's first answer (which restarts it), the time discovery takes on a loaded machine.
     rejections = ["non-finite torque at joint index [0]", "torque command has 6 values, expected 7",
-                  "stamped for step 5, the current state is step 0"]
-    with SimProbe(tmp_path, 91, "fault_probe", {"lockstep.timeout": 8.0, "lockstep.hold_time": 0.3}) as probe:
+                  EARLY_STAMP_REFUSAL[delay]]
+    values = {"lockstep.timeout": 8.0, "lockstep.hold_time": 0.3, "sim.command_delay": delay}
+    with SimProbe(tmp_path, 91 + 7 * delay, "fault_probe", values) as probe:
         probe.start()
+        probe.until(lambda: len(probe.states["cutting_arm"]) == delay + 1, 30, f"the state of step {delay}")
         probe.command("pulling_arm", [0.0] * 7)  # a valid command, waiting in the sim before the bad ones come
         probe.held("pulling_arm")
         probe.command("cutting_arm", [np.nan] + [0.0] * 6)
@@ -93,12 +102,12 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
         # the sim has judged all four (they come in order; the last one's verdict is logged last)
         probe.wait_for_output(rejections)
         answer = probe.sim_step()
-        if answer != "running at step 0" or len(probe.states["cutting_arm"]) != 1:
+        if answer != f"running at step {delay}" or len(probe.states["cutting_arm"]) != delay + 1:
             probe.fail(f"a rejected command must not advance the sim (it answered '{answer}')")
         probe.command("cutting_arm", [0.0] * 7)  # now a good one: the sim steps
-        probe.until(lambda: len(probe.states["cutting_arm"]) >= 2, 30, "the sim's state after a good command")
+        probe.until(lambda: len(probe.states["cutting_arm"]) >= delay + 2, 30, "the sim's state after a good command")
         answer = probe.sim_step()
-        if answer != "running at step 1" or len(probe.states["cutting_arm"]) != 2:
+        if answer != f"running at step {delay + 1}" or len(probe.states["cutting_arm"]) != delay + 2:
             probe.fail(f"one good command must advance the sim by one step (it answered '{answer}')")
         probe.sim.wait(timeout=30)  # nothing more comes: the safe stop, then exit 3
         probe.reader.join(timeout=10)

@@ -105,7 +105,7 @@ def test_each_node_wakes_for_the_input_it_lacks_not_for_every_message(graph_run)
     once per state (not once per message: the pulling controller takes three per period), the
     sim about once per advance, and the vision once per camera frame, not for each of the
     supervisor's 1 kHz ticks it also takes."""
-    out, _, _ = graph_run
+    out, config, _ = graph_run
     summary = json.loads((out / "summary.json").read_text())
     periods = summary["sim_time_s"] / 1e-3
     per_period = {node: {key: value / periods for key, value in logged_counters(out / "logs" / f"{node}.log").items()}
@@ -122,10 +122,14 @@ def test_each_node_wakes_for_the_input_it_lacks_not_for_every_message(graph_run)
     most = {"sim": 1.6, "cutting_controller": 1.5, "pulling_controller": 1.5, "supervisor": 1.5, "vision": 0.2}
     for node, bound in most.items():
         assert per_period[node]["wakes"] < bound + allowance, (node, per_period[node], allowance)
-    # Structural (and a sign the counters count): the sim and the controllers take each state's
-    # input in a wake-up of its own, the next state being published only after their answer.
-    for node in ("sim", "cutting_controller", "pulling_controller"):
+    # Structural (and a sign the counters count): the controllers take each state in a wake-up
+    # of its own, the next state being published only after their answer. With the one-period
+    # command delay the sim may integrate a period without waking, when the answers it needs
+    # came in the burst of the previous ones (0.88 wake-ups per period measured), so its bound
+    # is half that: it still wakes for most periods' answers.
+    for node in ("cutting_controller", "pulling_controller"):
         assert per_period[node]["wakes"] > 0.95, (node, per_period[node])
+    assert per_period["sim"]["wakes"] > (0.95 if load_cell_params([config]).sim.command_delay == 0 else 0.5)
 
 
 def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:

@@ -48,8 +48,10 @@ def assert_same_state(got: dict[str, np.ndarray], expected: dict[str, np.ndarray
 
 
 def test_reset_returns_to_the_initial_state_and_the_sim_steps_on_from_it(tmp_path) -> None:
-    # long enough that the scripted exchange is never ended by a safe stop on a loaded machine
-    with SimProbe(tmp_path, DOMAIN, "reset_probe", {"lockstep.timeout": 60.0}) as probe:
+    # long enough that the scripted exchange is never ended by a safe stop on a loaded machine;
+    # at zero command delay, where each pair of commands steps the sim once from step 0 (the
+    # delayed gate is test_faults' and test_timing's)
+    with SimProbe(tmp_path, DOMAIN, "reset_probe", {"lockstep.timeout": 60.0, "sim.command_delay": 0}) as probe:
         probe.start()
         for step in (0, 1):
             advance(probe, step, received=step + 1)

@@ -104,6 +104,7 @@ class SimNode(DrainingNode):
         self.get_logger().info(f"all nodes up ({sorted(wanted)}); starting at t = 0")
         self.wall_start = time.monotonic()
         self.publish_state()
+        self.process()  # the periods that need no answer (the hold while k < sim.command_delay)
 
     def all_matched(self) -> bool:
         for publisher_ in self.publishers:
@@ -131,16 +132,17 @@ class SimNode(DrainingNode):
         return self.missing()[-1:] if self.started and not (self.paused or self.stopping) else None
 
     def process(self) -> None:
-        k = self.scene.step_index
-        if self.missing() or self.paused or self.stopping:
-            return
-        if end_of_run(k, self.decisions.used_at(k), self.params):
-            self.paused = True
-            self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
-            ended = self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED)
-            self.pubs[topics.SIM_STATUS.name].publish(ended)
-            return
-        self.advance()
+        """Advance while every input of the next period is in: with a command delay, the answers
+        a period integrates may have been taken with those to an earlier state."""
+        while self.started and not (self.missing() or self.paused or self.stopping):
+            k = self.scene.step_index
+            if end_of_run(k, self.decisions.used_at(k), self.params):
+                self.paused = True
+                self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
+                ended = self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED)
+                self.pubs[topics.SIM_STATUS.name].publish(ended)
+                return
+            self.advance()
 
     def advance(self) -> None:
         """Period k under the answers to state k - d (the hold while k < d), its events labelled
@@ -193,6 +195,7 @@ class SimNode(DrainingNode):
         response.success, response.message = True, "reset to t = 0"
         if self.started:
             self.publish_state()
+            self.process()  # the hold periods, as at the start
         return response
 
     def new_gate(self) -> CommandGate:
