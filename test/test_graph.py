@@ -173,9 +173,9 @@ def test_bad_parameter_stops_the_launcher_before_any_motion(tmp_path) -> None:
 
 
 #: The robot's command timings and control periods the graph must agree on with the in-process
-#: runner (the default, FRI's delay of one period at 1 ms, is the module's run above); a short
-#: stretch each.
-TIMINGS = [(0, 0.001), (1, 0.002), (0, 0.005), (1, 0.005)]
+#: runner, each delay and each period of docs/speed.md's table at least once (the default, FRI's
+#: delay of one period at 1 ms, is the module's run above); a short stretch each.
+TIMINGS = [(0, 0.001), (1, 0.002), (1, 0.005)]
 
 
 @pytest.mark.parametrize(("delay", "period"), TIMINGS, ids=[f"delay{d}-{p * 1e3:g}ms" for d, p in TIMINGS])
