@@ -30,13 +30,14 @@ from pathlib import Path
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
+from arms_cell.config.sim import LIVE_VIEWING
 from arms_cell.launch import cell_nodes
 from arms_cell.nodes.base import ACTIVITIES, logged_counters
 
 #: The configurations measured, by name: parameters on top of the defaults (experiment 2).
 CONFIGURATIONS = {
     "default": [],
-    "live": ["sim.control_period=0.005", "sim.command_delay=1"],
+    "live": list(LIVE_VIEWING),
 }
 #: The machines the period model extrapolates to (cores).
 MODEL_CORES = (2, 4, 8, 16)

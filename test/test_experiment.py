@@ -12,6 +12,7 @@ import pytest
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
 from arms_cell.config.files import write_parameter_file
+from arms_cell.config.sim import LIVE_VIEWING
 
 WALL_KEYS = {"wall_time_s", "real_time_factor"}
 
@@ -57,13 +58,27 @@ def test_experiment_2_holds_the_pulling_force_in_steady_state(experiment_2) -> N
     assert all(d > 0 for d in opening) and opening == sorted(opening)
 
 
-@pytest.mark.slow
-def test_experiment_2_tracks_the_moving_guide_line_and_holds_the_pull_on_every_passage(experiment_2) -> None:
+def assert_table_ii_claims(summary: dict) -> None:
     """The claims of Table II's five passages: RMS < 1 mm and max < 2 mm against the true
     valley, the pull at 100 ± 2 N with std ≤ 3 N while a link holds."""
-    for passage in experiment_2["passages"]:
+    for passage in summary["passages"]:
         assert passage["tracking_error_rms_m"] < 1e-3 and passage["tracking_error_max_m"] < 2e-3, passage
         assert abs(passage["pulling_force_mean_n"] - 100.0) <= 2.0 and passage["pulling_force_std_n"] <= 3.0, passage
+
+
+@pytest.mark.slow
+def test_experiment_2_tracks_the_moving_guide_line_and_holds_the_pull_on_every_passage(experiment_2) -> None:
+    assert_table_ii_claims(experiment_2)
+
+
+@pytest.mark.slow
+def test_the_claims_hold_at_the_configuration_for_watching_live() -> None:
+    """At LIVE_VIEWING (the 5 ms cycle, the one-period command delay): five passages, 16 links
+    each, no damage, and Table II's claims."""
+    summary = InProcessCell(load_cell_params(assignments=LIVE_VIEWING, experiment=2)).run()
+    assert summary["outcome"] == "done" and summary["muscle_damage"] == 0
+    assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
+    assert_table_ii_claims(summary)
 
 
 @pytest.mark.slow

@@ -8,6 +8,10 @@ from arms_cell.config.spec import ParamGroup, param
 
 #: The nodes the sim waits for before the first state (the launcher adds the recorder).
 LOCKSTEP_NODES = ["cutting_controller", "pulling_controller", "supervisor", "vision"]
+#: What to ``--set`` for watching a run live (docs/outputs.md): the LWR's 5 ms FRI cycle with
+#: FRI's one-period command delay, at which the graph keeps up with real time on a small machine
+#: and the paper's claims hold (docs/speed.md; test/test_experiment.py checks them).
+LIVE_VIEWING = ("sim.control_period=0.005", "sim.command_delay=1")
 
 
 @dataclass(frozen=True)
