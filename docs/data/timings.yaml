@@ -7,8 +7,8 @@ timings:
   rows:
     - [make setup (first time), 1 min 34 s, 2026-12-16, "clean clone, quiet machine; building tf2_msgs took 13.7 s of it"]
     - [make setup (first time), 2 min 13 s, 2026-12-18, "fresh clone, loaded machine"]
-    - [make run, 3 min 43 s, 2026-12-18, "loaded machine (the graph runs at the real-time factor of docs/speed.md)"]
+    - [make run, 2 min 7 s, 2026-12-23, "clean clone after make test, quiet machine: 32.8 s simulated at x0.30 while stepping"]
     - [experiment (one in-process run to separation), about 35 s, 2026-12-14, alone on a free core]
     - [experiment --set vision.source=camera, about 100 s, 2026-12-16, alone on a free core]
-    - [make test, 10 min 19–48 s, 2026-12-16, "clean clone (.ci/run), 726 tests; 11 min 40 s – 12 min 12 s with the set-up, pip's cache warm"]
-    - [make test-fast, 55–61 s, 2026-12-16, "657 tests (the unit tier)"]
+    - [make test, 14 min 47 s, 2026-12-23, "clean clone (.ci/run), 1112 tests; 16 min 24 s with the set-up, pip's cache warm"]
+    - [make test-fast, 1 min 43 s, 2026-12-23, "1024 tests (the unit tier), in the working checkout"]
