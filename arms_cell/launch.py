@@ -278,10 +278,10 @@ class Launcher:
             print("cell: the sim stopped the arms safely:\n" + "\n".join(held), file=sys.stderr)
 
     def finish_recording(self, monitor, pause: bool) -> None:
-        """Pause the sim (so time stops), let the recorder drain, and close the bag."""
+        """Pause the sim (so time stops), then stop the recorder: on SIGINT it records what is
+        still coming (until its topics are quiet, arms_cell.nodes.recorder) and closes the bag."""
         if pause and any(n.name == "sim" and n.process.poll() is None for n in self.processes):
             monitor.pause_sim()
-        time.sleep(1.0)
         self.stop(["recorder"])
 
     def show_progress(self) -> None:
