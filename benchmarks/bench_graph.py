@@ -21,12 +21,15 @@ Run after `make setup` in a shell opened with `. ./env.sh`.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
@@ -43,9 +46,27 @@ CONFIGURATIONS = {
 MODEL_CORES = (2, 4, 8, 16)
 
 
+def instrument(owner: Any, name: str, label: str, costs: dict[str, float],
+               clock: Callable[[], float] = time.perf_counter) -> None:
+    """Replace ``owner.name`` (a bound method or function attribute) by a wrapper adding the
+    ``clock`` seconds spent in it to ``costs[label]`` (its results untouched)."""
+    inner: Callable[..., Any] = getattr(owner, name)
+    costs.setdefault(label, 0.0)
+
+    @functools.wraps(inner)
+    def timed(*args: Any, **kwargs: Any) -> Any:
+        start = clock()
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            costs[label] += clock() - start
+
+    setattr(owner, name, timed)
+
+
 def timed_parts(cell: InProcessCell) -> dict[str, float]:
-    """Wrap the parts of the in-process period in timers (their results untouched); the
-    seconds spent in each, filled in as the cell runs."""
+    """Wrap the parts of the in-process period in timers; the wall seconds spent in each,
+    filled in as the cell runs."""
     spent: dict[str, float] = {}
     parts = {"scene step": (cell.scene, "step"), "cutting law": (cell.cutting, "command"),
              "pulling law": (cell.pulling, "command"), "supervisor": (cell.supervisor, "update"),
@@ -54,17 +75,8 @@ def timed_parts(cell: InProcessCell) -> dict[str, float]:
     if cell.camera_arm is not None:  # vision.source camera
         parts |= {"camera arm law": (cell.camera_arm, "command"), "rendering": (cell.scene, "render_camera"),
                   "image line": (cell.camera, "capture_image")}
-    for name, (owner, method) in parts.items():
-        spent[name] = 0.0
-
-        def timed(*args, _call=getattr(owner, method), _name=name, **kwargs):
-            start = time.perf_counter()
-            try:
-                return _call(*args, **kwargs)
-            finally:
-                spent[_name] += time.perf_counter() - start
-
-        setattr(owner, method, timed)
+    for label, (owner, method) in parts.items():
+        instrument(owner, method, label, spent)
     return spent
 
 

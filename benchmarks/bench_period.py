@@ -23,11 +23,10 @@ import argparse
 import functools
 import time
 from collections import defaultdict
-from collections.abc import Callable
-from typing import Any
 
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config import load_cell_params
+from bench_graph import instrument
 
 Costs = dict[str, float]
 
@@ -57,22 +56,6 @@ def plain(period: float, start: float, duration: float) -> tuple[float, float]:
     return wall / steps, cpu / steps
 
 
-def instrument(owner: Any, name: str, label: str, costs: Costs) -> None:
-    """Replace ``owner.name`` (a bound method or function attribute) by a wrapper adding its
-    CPU time to ``costs[label]``."""
-    inner: Callable[..., Any] = getattr(owner, name)
-
-    @functools.wraps(inner)
-    def timed(*args: Any, **kwargs: Any) -> Any:
-        start = time.thread_time()
-        try:
-            return inner(*args, **kwargs)
-        finally:
-            costs[label] += time.thread_time() - start
-
-    setattr(owner, name, timed)
-
-
 def broken_down(period: float, start: float, duration: float) -> tuple[Costs, Costs]:
     """(top-level parts, parts of the scene's step): CPU s per period over the window."""
     cell = make_cell(period)
@@ -80,22 +63,23 @@ def broken_down(period: float, start: float, duration: float) -> tuple[Costs, Co
     top: Costs = defaultdict(float)
     inner: Costs = defaultdict(float)
     scene = cell.scene
-    instrument(scene.tissue, "step", "tissue step", inner)
-    instrument(scene.tissue, "cut", "knife cut test", inner)
-    instrument(scene, "_read", "arms read-back", inner)
-    instrument(scene.client, "stepSimulation", "pybullet step", inner)
+    timed = functools.partial(instrument, clock=time.thread_time)  # CPU seconds
+    timed(scene.tissue, "step", "tissue step", inner)
+    timed(scene.tissue, "cut", "knife cut test", inner)
+    timed(scene, "_read", "arms read-back", inner)
+    timed(scene.client, "stepSimulation", "pybullet step", inner)
     for arm in scene.arms.values():
-        instrument(arm, "apply_torque", "arms torques", inner)
-    instrument(scene, "step", "scene step", top)
-    instrument(cell.cutting, "command", "cutting controller", top)
-    instrument(cell.pulling, "command", "pulling controller", top)
+        timed(arm, "apply_torque", "arms torques", inner)
+    timed(scene, "step", "scene step", top)
+    timed(cell.cutting, "command", "cutting controller", top)
+    timed(cell.pulling, "command", "pulling controller", top)
     if cell.camera_arm is not None:
-        instrument(cell.camera_arm, "command", "camera controller", top)
-    instrument(cell.supervisor, "update", "supervisor", top)
-    instrument(cell.ticks, "send", "supervisor", top)
-    instrument(cell, "capture", "camera", top)
-    instrument(scene, "valley_reading", "metrics", top)
-    instrument(cell.figures, "add", "metrics", top)
+        timed(cell.camera_arm, "command", "camera controller", top)
+    timed(cell.supervisor, "update", "supervisor", top)
+    timed(cell.ticks, "send", "supervisor", top)
+    timed(cell, "capture", "camera", top)
+    timed(scene, "valley_reading", "metrics", top)
+    timed(cell.figures, "add", "metrics", top)
     cpu = time.thread_time()
     steps = run_until(cell, start + duration)
     cpu = time.thread_time() - cpu
