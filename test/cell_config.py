@@ -18,7 +18,8 @@ def overlay(directory: Path, values: dict[str, Any]) -> Path:
     return write_parameter_file(directory / "cell.yaml", values)
 
 #: Summary keys that depend on the runner or the machine (wall time, the layers given), not on the cell.
-RUNNER_KEYS = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
+RUNNER_KEYS = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set",
+               "sim_steps"}
 
 
 def cell_result(summary: dict[str, Any]) -> dict[str, Any]:

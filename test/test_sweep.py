@@ -26,13 +26,12 @@ from arms_cell.study.execute import execute_run
 from arms_cell.study.plan import RunPlan, plan_runs
 from arms_cell.study.results import finished_records, save_result
 from arms_cell.study.spec import parse_study
+from cell_config import cell_result
 from waiting import wait_until
 
 pytestmark = pytest.mark.slow
 YOUNG, FORCE = "tissue.material.young_modulus", "pulling_controller.desired_force"
 SHORT = {"run.max_sim_time": 0.3}
-#: Keys of a summary that depend on the machine, not on the run (as in test_graph.py).
-OWN = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set"}
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +65,7 @@ def test_a_2x2_sweep_on_two_workers_gives_each_cells_own_summary_and_resumes(loc
         sets = [f"{name}={value}" for name, value in {**SHORT, **record["factors"]}.items()]
         alone = json.loads(json.dumps(InProcessCell(load_cell_params([], sets, experiment=2)).run()))
         swept_summary = json.loads((out / "runs" / record["key"] / "summary.json").read_text())
-        assert {k: v for k, v in swept_summary.items() if k not in OWN} == {k: v for k, v in alone.items() if k not in OWN}
+        assert cell_result(swept_summary) == cell_result(alone)
     assert len((out / "results.csv").read_text().splitlines()) == 5
     stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/record.json")}
     capsys.readouterr()
@@ -162,15 +161,12 @@ def test_two_graph_runs_at_once_on_their_own_domains_agree_with_the_in_process_c
     assert sorted(record["factors"][FORCE] for record in records) == [80, 120]
     for record in records:
         folder = out / "runs" / record["key"]
-        assert (folder / "bag").is_dir()
+        assert (folder / "summary.json").is_file(), f"{record['status']}: {record['error']}"
         graph = json.loads((folder / "summary.json").read_text())
         sets = [f"{name}={value}" for name, value in {**SHORT, **record["factors"]}.items()]
         alone = json.loads(json.dumps(InProcessCell(load_cell_params([], sets, experiment=2)).run()))
-        # the graph's summary comes from its bag, whose last periods are lost when the recorder
-        # lags behind (two graphs on two cores: 0.23-0.28 s of 0.3 s seen, the supervisor's last
-        # state with them: outcome "unknown"); the rest must agree, and the two graphs, run at
-        # once, must not have heard each other
-        assert 0.0 < graph["sim_time_s"] <= SHORT["run.max_sim_time"] + 1e-9
+        # two graphs at once on two cores: the recorders lag, yet each bag ends with the sim's
+        # final period, and the two graphs must not have heard each other
+        assert graph["steps"] == graph["sim_steps"] == round(SHORT["run.max_sim_time"] / load_cell_params([]).dt)
         assert "rejected command" not in (folder / "logs" / "sim.log").read_text()
-        ends = OWN | {"steps", "sim_time_s", "outcome"}
-        assert {k: v for k, v in graph.items() if k not in ends} == {k: v for k, v in alone.items() if k not in ends}
+        assert cell_result(graph) == cell_result(alone)

@@ -29,27 +29,29 @@ from arms_cell.vision.camera import Camera
 NEEDED = [topics.SEGMENT.name, topics.GROUND_TRUTH.name, topics.WRENCH.name]
 
 
-def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], Any]:
+def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], dict[int, Any]]:
     streams: dict[str, dict[int, Any]] = {name: {} for name in NEEDED}
-    last_state = None
+    states: dict[int, Any] = {}
     for message in read_bag(bag, NEEDED + [topics.SUPERVISOR_STATE.name], allow_truncated=True):
         msg = message.message
         if message.topic == topics.SUPERVISOR_STATE.name:
-            last_state = msg
+            states[step_of_stamp(msg.header.stamp, dt)] = msg
         elif message.topic in (topics.SEGMENT.name, topics.GROUND_TRUTH.name):
             streams[message.topic][int(msg.data[0])] = list(msg.data)
         else:
             streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg
-    return streams, last_state
+    return streams, states
 
 
 def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTruth | None, Any]:
     """The run's samples in step order (steps present on every needed topic, before the last
     state: the in-process runner samples the states it steps from, not the one it ends at), the
-    last ground truth, and the last supervisor state message."""
+    last ground truth, and the supervisor's last state message before the last state (None if
+    the bag has none)."""
     dt = params.dt
-    streams, last_state = _by_step(bag, dt)
+    streams, states = _by_step(bag, dt)
     end = max(streams[topics.GROUND_TRUTH.name], default=0)
+    last_state = states[max(k for k in states if k < end)] if any(k < end for k in states) else None
     steps = sorted(k for k in set.intersection(*(set(s) for s in streams.values())) if k < end)
     direction = params.pulling_controller.direction
     pulling_arm = params.pulling_arm
@@ -120,9 +122,9 @@ def summary_from_bag(bag: str | Path, params: CellParams, wall_time: float = mat
         joint_limit_crossings={"cutting_arm": truth.limit_crossings_cutting,
                                "pulling_arm": truth.limit_crossings_pulling},
     )
+    # the phase of the supervisor's last decision before the last state, as the in-process
+    # runner ends (every period's decision is in the bag; its state messages come on change)
+    phase = run[-1].tick.phase
     values = {kv.key: kv.value for kv in state.status[0].values} if state is not None else {}
-    outcome = values.get("phase", "unknown")
-    if outcome not in ("done", "failed"):
-        outcome = "timeout" if outcome != "unknown" else outcome
     lines = camera_line_figures(bag, params, truth.step) if params.vision.source == "camera" else None
-    return make_summary(params, figures, totals, outcome, values.get("failure", ""), truth.step, wall_time, lines)
+    return make_summary(params, figures, totals, phase, values.get("failure", ""), truth.step, wall_time, lines)

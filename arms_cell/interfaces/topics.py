@@ -63,10 +63,16 @@ SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on eve
                    "each link cut (link, passage, knife xyz), link broken (tension) and knife entry into a "
                    "muscle (passage, depth), one status per event, stamped with the state after it")
 SIM_STATUS = Topic("/sim/status", "diagnostic_msgs/msg/DiagnosticArray", "10 Hz",
-                   "links, damage, clamps, real-time factor, rejected commands; message 'running', or "
-                   "'run ended' once the sim holds the last state")
+                   "step, links, damage, clamps, real-time factor, rejected commands; message 'running', "
+                   "or at once when the sim stops advancing: 'run ended', 'paused' or 'arms held' (its last state)")
 #: /sim/status's message once the run is over (the sim ended it and holds the last state).
 RUN_ENDED = "run ended"
+#: /sim/status's message when the sim is paused (by /sim/pause) before the run's end.
+PAUSED = "paused"
+#: /sim/status's message after a safe stop: the arms are held, the sim exits.
+ARMS_HELD = "arms held"
+#: The messages of a /sim/status that says the sim holds its state: its step is the last one.
+HOLDING = (RUN_ENDED, PAUSED, ARMS_HELD)
 GUIDE_LINE = Topic("/vision/guide_line", "nav_msgs/msg/Path", "camera rate",
                    "the guide line seen (world frame, ordered along the cut); empty: none seen")
 CUTTING_COMMAND = Topic("/cutting_arm/effort_command", "sensor_msgs/msg/JointState", "1 kHz",
@@ -105,6 +111,11 @@ ARM_DESCRIPTIONS = {"cutting_arm": CUTTING_DESCRIPTION, "pulling_arm": PULLING_D
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state
 PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes
+
+#: The topics every state and its answers put on the wire, one message per period each,
+#: stamped with the state's time (/sim/ground_truth and /supervisor/segment carry its step).
+PER_PERIOD_TOPICS = (CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, WRENCH, GROUND_TRUTH,
+                     CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, SEGMENT)
 
 #: Message type (pkg/msg/Type) of every topic of the cell, by name.
 TOPIC_TYPES = {topic.name: topic.msg_type for topic in ALL_TOPICS}

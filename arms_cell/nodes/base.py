@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import importlib
+import math
+import os
 import re
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -30,6 +33,7 @@ from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
+from arms_cell.nodes.lifeline import watch_launcher
 from arms_cell.nodes.qos import qos_of
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
 
@@ -62,6 +66,7 @@ def run_node(name: str, factory: Callable[[], DrainingNode], args: list[str] | N
     try:
         with ros_initialised(args):
             node = factory()
+            watch_launcher(node.on_launcher_gone)
             try:
                 node.spin()
             except RuntimeError:
@@ -80,6 +85,17 @@ def run_node(name: str, factory: Callable[[], DrainingNode], args: list[str] | N
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
         code = ExitCode.BAD_CONFIGURATION
     sys.exit(code)
+
+
+def process_age() -> float:
+    """Seconds since this process started (Linux's /proc; NaN elsewhere), to 10 ms."""
+    try:
+        stat = Path("/proc/self/stat").read_text()
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+    except OSError:
+        return math.nan
+    start_ticks = int(stat.rsplit(")", 1)[1].split()[19])  # field 22, starttime, in clock ticks since boot
+    return uptime - start_ticks / os.sysconf("SC_CLK_TCK")
 
 
 #: Wall-clock seconds between two rounds of the executor (services, parameters, timers) in
@@ -275,8 +291,18 @@ class DrainingNode(Node):
     waiting at a wake-up before it acts.
 
     Subclasses subscribe with :meth:`subscribe` (the handler only stores the message), publish
-    through :meth:`publisher` and act in :meth:`process`, called once after each burst.
+    through :meth:`publisher` and act in :meth:`process`, called once after each burst; they
+    set ``self.params`` (the cell's parameters) in their constructor.
+
+    Nothing is taken before the graph is up (:meth:`graph_ready`, for ``lockstep.start_grace``
+    s on end): every node of ``lockstep.wait_for_nodes`` is seen and each of this node's
+    publishers has matched every subscriber the graph knows of its topic. Discovery is not
+    instantaneous, and a volatile message published before its reader matched (a supervisor
+    state, a guide-line marker at t = 0) is lost to the bag for good; the lockstep topics keep
+    their history, so what waits meanwhile is taken then.
     """
+
+    params: CellParams
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -289,11 +315,52 @@ class DrainingNode(Node):
         return self.loop.publisher(topic, qos_of(topic.name))
 
     def spin(self) -> None:
-        """The lean loop until shutdown; its counters go to the log at the end."""
+        """Once the graph is up (:meth:`await_graph`), :meth:`start`, then the lean loop until
+        shutdown; its counters go to the log at the end."""
         try:
-            self.loop.spin(self.process, awaited=self.awaited)
+            if self.await_graph():
+                self.start()
+                self.loop.spin(self.process, awaited=self.awaited)
         finally:
             self.get_logger().info(self.loop.counters.line())
+
+    def await_graph(self) -> bool:
+        """Serve the node's services and timers until :meth:`graph_ready` has held for
+        ``lockstep.start_grace`` s (then log how long the start-up took, and how long the wait);
+        False if the context was shut down meanwhile."""
+        grace, ready_since = self.params.lockstep.start_grace, None
+        set_up, waiting_since = process_age(), time.monotonic()
+        while self.context.ok():
+            if not self.graph_ready():
+                ready_since = None
+            elif ready_since is None:
+                ready_since = time.monotonic()
+            if ready_since is not None and time.monotonic() - ready_since >= grace:
+                self.get_logger().info(f"graph up: {set_up:.2f} s from the process's start to the node's set-up, "
+                                       f"then {time.monotonic() - waiting_since:.2f} s waiting for the graph "
+                                       f"(discovery, {grace:g} s of lockstep.start_grace)")
+                return True
+            self.loop.serve()
+            time.sleep(SERVE_PERIOD)
+        return False
+
+    def graph_ready(self) -> bool:
+        """Every node this one waits for is up, and every subscriber known of each topic it
+        publishes is matched."""
+        wanted = set(self.params.lockstep.wait_for_nodes) - {self.get_name()}
+        if not wanted <= set(self.get_node_names()):
+            return False
+        return all(publisher.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(publisher.topic_name))
+                   for publisher in self.publishers)
+
+    def start(self) -> None:
+        """What the node does once the graph is up, before its first input is taken."""
+
+    def on_launcher_gone(self) -> None:
+        """The launcher that started this node has ended (called from the lifeline's thread):
+        end as on Ctrl-C."""
+        self.get_logger().warning("the launcher is gone; ending")
+        os.kill(os.getpid(), signal.SIGINT)
 
     def process(self) -> None:
         """Act on what has arrived."""

@@ -33,7 +33,10 @@ class Monitor(Node):
 
     def on_sim(self, msg: DiagnosticArray) -> None:
         values = self._values(msg)
-        self.progress.sim_ended = bool(msg.status) and msg.status[0].message == topics.RUN_ENDED
+        message = msg.status[0].message if msg.status else ""
+        self.progress.sim_ended = message == topics.RUN_ENDED
+        if message in topics.HOLDING:
+            self.progress.held_step = int(values["step"])
         self.progress.links_intact = values.get("links_intact", "?")
         self.progress.sim_time = values.get("sim_time_s", "0")
         self.progress.rtf = values.get("real_time_factor", "?")

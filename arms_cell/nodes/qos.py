@@ -10,8 +10,9 @@ desired path, tracking error, supervisor state) are volatile: nothing waits on t
 viewer joining late (``ros2 topic echo`` matches the publisher's durability) sees the
 present, not a replay of the last thousand messages. The latched topics (/tf_static and the
 robot descriptions, published once) keep their one message for every late reader, as tf2's
-static broadcaster and robot_state_publisher do: transient-local, depth 1. The sim starts time only once its
-publishers have matched every subscriber known to the graph, the recorder's included.
+static broadcaster and robot_state_publisher do: transient-local, depth 1. No node takes an input (the sim
+starts no time) before its publishers have matched every subscriber known to the graph, the
+recorder's included (:meth:`arms_cell.nodes.base.DrainingNode.graph_ready`).
 
 The camera's images are lockstep topics too (the vision waits on them), with a history of
 ``IMAGE_DEPTH`` images instead of a thousand: at most two are in flight in lockstep, the recorder

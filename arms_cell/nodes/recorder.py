@@ -21,8 +21,12 @@ Readiness: once every subscription and the stop service exist, the node logs ``r
 and then creates the empty file ``<recorder.output>/.ready`` (left in the bag directory; readers
 ignore it). A launcher can wait for that file, or for the subscriptions to match its publishers.
 
-Stop: SIGINT or SIGTERM stop the spinning, the messages already queued are recorded (until the
-topics are quiet for 0.2 s, at most 5 s), then the bag is closed (summary and metadata.yaml) and
+Stop: SIGINT or SIGTERM stop the spinning; the recorder then records until the bag holds the
+sim's final period: the sim has said on /sim/status that it holds its state (the run's end, a
+pause, a safe stop: ``topics.HOLDING``) and every per-period topic (``topics.PER_PERIOD_TOPICS``)
+still published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
+logs each topic missing with its last stamp; a sim that died without a word leaves the quiet
+rule (no message for DRAIN_QUIET_S). Then the bag is closed (summary and metadata.yaml) and
 the process exits with code 0. The ``/recorder/stop`` service (std_srvs/srv/Trigger) closes the
 bag at once, answers, and ends the node likewise; messages still queued then are not recorded,
 so call it once the publishers have stopped. Either way the node logs the count per topic.
@@ -43,6 +47,9 @@ import rclpy
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
@@ -50,8 +57,11 @@ from arms_cell.bag.cdr import leading_stamp_ns, leads_with_time
 from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
+from arms_cell.interfaces import topics as cell_topics
+from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 from arms_cell.interfaces.topics import TOPIC_TYPES
 from arms_cell.nodes.base import LeanLoop, message_class
+from arms_cell.nodes.lifeline import watch_launcher
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_DEPTH, qos_of
 
@@ -59,8 +69,8 @@ NODE_NAME = "recorder"
 STOP_SERVICE = "/recorder/stop"
 READY_FILE = ".ready"
 BATCH_S = 0.005  # messages gather this long between takes: fewer wake-ups, off the lockstep's path
-DRAIN_QUIET_S = 0.2  # after a signal: the queues count as empty after this long without data
-DRAIN_MAX_S = 5.0  # and the drain ends after this long in any case (ros2 launch escalates at 5 s)
+DRAIN_QUIET_S = 0.2  # after a signal, with no word of the sim's end: empty after this long without data
+DRAIN_MAX_S = 3.0  # the drain ends after this long in any case (ros2 launch escalates at 5 s)
 
 
 
@@ -71,8 +81,11 @@ class Recorder(Node):
         super().__init__(NODE_NAME)
         self._stop = stop
         self._summary = ""
-        params = declare_cell_parameters(self).recorder
+        cell = declare_cell_parameters(self)
+        params, self.dt = cell.recorder, cell.dt
+        self.last: dict[str, bytes] = {}  # each topic's last message
         output, topics = params.output, list(dict.fromkeys(params.topics))
+        self.recorded = frozenset(topics)
         if not output:
             raise ConfigError("recorder.output", output, "a non-empty directory path")
         if not topics:
@@ -102,11 +115,12 @@ class Recorder(Node):
 
     def _subscribe(self, topic: str, cls: Any, depth: int) -> None:
         """Subscribe raw in the lean loop: each message taken is written at once."""
-        write, now = self._writer.write, self.get_clock().now
+        write, now, last = self._writer.write, self.get_clock().now, self.last
         stamped = leads_with_time(cls)
 
         def write_one(data: bytes) -> None:
             write(topic, data, leading_stamp_ns(data) if stamped else now().nanoseconds)
+            last[topic] = data
 
         self.loop.subscribe(cls, topic, write_one, qos_of(topic, depth), raw=True)
 
@@ -117,10 +131,59 @@ class Recorder(Node):
         return response
 
     def drain(self) -> None:
-        """Record the messages still queued: until quiet for DRAIN_QUIET_S, at most DRAIN_MAX_S."""
+        """Record what is still coming until the bag holds the sim's final period (at most
+        DRAIN_MAX_S; the topics still missing then are logged), or, without word of the sim's
+        end, until quiet for DRAIN_QUIET_S."""
         deadline = time.monotonic() + DRAIN_MAX_S
-        while not self._writer.closed and time.monotonic() < deadline and self.loop.wait(DRAIN_QUIET_S):
-            self.loop.take_all()
+        final = self.holding_stamp()
+        while not self._writer.closed and time.monotonic() < deadline:
+            came = self.loop.wait(DRAIN_QUIET_S if final is None else BATCH_S)
+            if came:
+                self.loop.take_all()
+                final = self.holding_stamp()
+            if final is None and not came:
+                self.get_logger().warning("the sim did not say which state it holds; the bag ends with the "
+                                          "last message received")
+                return
+            if final is not None and not self.missing_at(final):
+                self.get_logger().info(f"the bag holds the sim's final period (t = {final / NS_PER_S:.3f} s)")
+                return
+        if final is not None:
+            missing = ", ".join(f"{topic} (last stamp {'none' if ns is None else f'{ns / NS_PER_S:.3f} s'})"
+                                for topic, ns in self.missing_at(final).items())
+            self.get_logger().warning(f"the bag lacks the sim's final period (t = {final / NS_PER_S:.3f} s) "
+                                      f"after {DRAIN_MAX_S:g} s: missing {missing}")
+
+    def holding_stamp(self) -> int | None:
+        """The stamp (ns) of the state the sim holds, if its last /sim/status says it holds one."""
+        data = self.last.get(cell_topics.SIM_STATUS.name)
+        if data is None:
+            return None
+        status = deserialize_message(data, DiagnosticArray)
+        if not status.status or status.status[0].message not in cell_topics.HOLDING:
+            return None
+        return status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec
+
+    def missing_at(self, final_ns: int) -> dict[str, int | None]:
+        """The per-period topics recorded and still published whose last message is older than
+        the state stamped ``final_ns``, each with its last stamp (ns; None: no message yet). A
+        topic whose publishers have all gone sends nothing more (a reliable writer's undelivered
+        messages end with it)."""
+        missing: dict[str, int | None] = {}
+        for topic in (t.name for t in cell_topics.PER_PERIOD_TOPICS):
+            if topic not in self.recorded or not self.count_publishers(topic):
+                continue
+            data = self.last.get(topic)
+            stamp = None if data is None else self.stamp_of(topic, data)
+            if stamp is None or stamp < final_ns:
+                missing[topic] = stamp
+        return missing
+
+    def stamp_of(self, topic: str, data: bytes) -> int:
+        """The state a per-period message belongs to (ns): its stamp, or the step it carries."""
+        if topic in (cell_topics.GROUND_TRUTH.name, cell_topics.SEGMENT.name):
+            return ns_of_step(int(deserialize_message(data, Float64MultiArray).data[0]), self.dt)
+        return leading_stamp_ns(data)
 
     def close(self) -> str:
         """Close the bag (once) and log what it holds; returns the summary line."""
@@ -146,6 +209,7 @@ def main(args: list[str] | None = None) -> int:
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
+    watch_launcher(stop.set)  # a launcher's death stops the recording as a signal does
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     recorder: Recorder | None = None
     try:

@@ -11,7 +11,8 @@ command that does not come within ``lockstep.timeout`` (wall-clock seconds) stop
 safely (the model-based brake of :mod:`arms_cell.control.brake`), names the
 silent node, and ends the node with exit code 3. A malformed command (wrong length,
 non-finite, or stamped for a state no coming period answers) is rejected with a log line and
-never integrated.
+never integrated. Whenever it stops advancing (the run's end, a pause, a safe stop) it says so
+at once on /sim/status ('run ended', 'paused', 'arms held'), stamped with the state it holds.
 """
 
 from __future__ import annotations
@@ -64,8 +65,8 @@ class SimNode(DrainingNode):
         self.rejection_log = RateLimitedLog(1.0)
         self.paused = False
         self.started = False
-        self.discovered_at: float | None = None
         self.stopping = False
+        self.orphaned = False  # the launcher has ended: stop the arms safely at the next watchdog round
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -73,10 +74,10 @@ class SimNode(DrainingNode):
 
     # -- lockstep ---------------------------------------------------------------------------
     def watchdog(self) -> None:
-        if not self.started:
-            self.try_start()
-            return
-        if self.paused or self.stopping:
+        if self.orphaned and not self.stopping:
+            self.get_logger().error(f"the launcher is gone at step {self.scene.step_index}; stopping the arms safely")
+            self.safe_stop()
+        if not self.started or self.paused or self.stopping:
             return
         waited = time.monotonic() - self.waiting_since
         if waited > self.params.lockstep.timeout:
@@ -89,29 +90,15 @@ class SimNode(DrainingNode):
                 f"after {waited:.1f} s: silent: {', '.join(silent)}; stopping the arms safely")
             self.safe_stop()
 
-    def try_start(self) -> None:
-        """Start once every wanted node is up and every subscriber the graph knows of each
-        topic this node publishes is matched (nothing published at t = 0 is lost)."""
-        wanted = set(self.params.lockstep.wait_for_nodes)
-        if not wanted <= set(self.get_node_names()) or not self.all_matched():
-            self.discovered_at = None
-            return
-        if self.discovered_at is None:
-            self.discovered_at = time.monotonic()
-        if time.monotonic() - self.discovered_at < self.params.lockstep.start_grace:
-            return
+    def start(self) -> None:
+        """Once every wanted node is up and every subscriber of each topic this node publishes
+        is matched (nothing published at t = 0 is lost): the state at t = 0, and the periods
+        that need no answer (the hold while k < sim.command_delay)."""
         self.started = True
-        self.get_logger().info(f"all nodes up ({sorted(wanted)}); starting at t = 0")
+        self.get_logger().info(f"all nodes up ({sorted(self.params.lockstep.wait_for_nodes)}); starting at t = 0")
         self.wall_start = time.monotonic()
         self.publish_state()
-        self.process()  # the periods that need no answer (the hold while k < sim.command_delay)
-
-    def all_matched(self) -> bool:
-        for publisher_ in self.publishers:
-            known = len(self.get_subscriptions_info_by_topic(publisher_.topic_name))
-            if publisher_.get_subscription_count() < known:
-                return False
-        return True
+        self.process()
 
     def on_command(self, arm: str, msg: JointState) -> None:
         if not self.started or self.stopping:
@@ -139,8 +126,7 @@ class SimNode(DrainingNode):
             if end_of_run(k, self.decisions.used_at(k), self.params):
                 self.paused = True
                 self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
-                ended = self.status(convert.stamp_of_step(k, self.dt), topics.RUN_ENDED)
-                self.pubs[topics.SIM_STATUS.name].publish(ended)
+                self.say_holding(topics.RUN_ENDED)
                 return
             self.advance()
 
@@ -183,6 +169,7 @@ class SimNode(DrainingNode):
             self.publish_state()
         speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in self.arm_names}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
+        self.say_holding(topics.ARMS_HELD)
         raise SystemExit(ExitCode.NODE_FAILED)
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -204,13 +191,25 @@ class SimNode(DrainingNode):
         return CommandGate(guards, self.params.sim.command_delay)
 
     def on_pause(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
-        self.paused = bool(request.data)
+        was_paused, self.paused = self.paused, bool(request.data)
         response.success = True
         response.message = f"{'paused' if self.paused else 'running'} at step {self.scene.step_index}"
+        if self.paused and not was_paused and self.started:
+            self.say_holding(topics.PAUSED)
         if not self.paused:
             self.process()
         self.waiting_since = time.monotonic()
         return response
+
+    def on_launcher_gone(self) -> None:
+        """Brake and hold the arms (from the executor's thread, at the watchdog's next round)."""
+        self.orphaned = True
+
+    def say_holding(self, message: str) -> None:
+        """/sim/status at once with ``message`` (one of topics.HOLDING): the sim holds the
+        current state, the last of the run so far (what the recorder waits for before closing)."""
+        stamp = convert.stamp_of_step(self.scene.step_index, self.dt)
+        self.pubs[topics.SIM_STATUS.name].publish(self.status(stamp, message))
 
     def status(self, stamp, message: str = "running") -> object:
         """/sim/status (:func:`sim_status`), its real-time factor since the first state."""
