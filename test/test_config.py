@@ -6,6 +6,7 @@ import dataclasses
 from pathlib import Path
 
 import pytest
+import yaml
 
 from arms_cell.config import CELL_SPECS, CellParams, load_cell_params
 from arms_cell.config.camera import CameraParams
@@ -189,3 +190,54 @@ def test_missing_or_malformed_parameter_file(tmp_path) -> None:
     flat.write_text("sim:\n  young: 1\n")
     with pytest.raises(ModelFileError, match="no 'ros__parameters'"):
         read_parameter_file(flat, "sim")
+
+
+def node_file(directory: Path, document: dict) -> Path:
+    """A ROS 2 parameter file of the given sections (node name -> its parameter tree)."""
+    path = directory / "node.yaml"
+    path.write_text(yaml.safe_dump({node: {"ros__parameters": tree} for node, tree in document.items()}))
+    return path
+
+
+@pytest.mark.parametrize("reader", ["cell", "experiment"])
+@pytest.mark.parametrize("tree", [{"desired_force": 60.0}, {"pulling_controller.desired_force": 60.0},
+                                  {"pulling_controller": {"desired_force": 60.0}}], ids=["relative", "full", "nested"])
+def test_a_node_section_gives_that_nodes_parameters_to_the_cell(tmp_path, reader, tree) -> None:
+    path = node_file(tmp_path, {"/**": {"run": {"max_sim_time": 3.0}}, "pulling_controller": tree})
+    params = load_cell_params([path], node_name=reader)
+    assert params.pulling_controller.desired_force == 60.0 and params.run.max_sim_time == 3.0
+
+
+def test_a_node_section_overrides_the_wildcard_and_the_readers_own_section_overrides_both(tmp_path) -> None:
+    path = node_file(tmp_path, {"cell": {"pulling_controller": {"desired_force": 80.0}},
+                                "pulling_controller": {"desired_force": 60.0},
+                                "/**": {"pulling_controller": {"desired_force": 40.0}}})
+    assert load_cell_params([path], node_name="cell").pulling_controller.desired_force == 80.0
+    assert load_cell_params([path], node_name="experiment").pulling_controller.desired_force == 60.0
+
+
+def test_a_bad_value_in_a_node_section_names_the_parameter_the_value_the_file_and_the_section(tmp_path) -> None:
+    path = node_file(tmp_path, {"pulling_controller": {"desired_force": -5.0e9}})
+    with pytest.raises(ConfigError) as caught:
+        load_cell_params([path])
+    text = str(caught.value)
+    assert caught.value.name == "pulling_controller.desired_force" and caught.value.value == -5.0e9
+    assert f"{path}, section 'pulling_controller'" in text and "[0, 300]" in text
+
+
+def test_a_section_naming_no_node_of_the_cell_is_refused(tmp_path) -> None:
+    path = node_file(tmp_path, {"puling_controller": {"desired_force": 60.0}})
+    with pytest.raises(ModelFileError, match="section 'puling_controller' names no node of the cell"):
+        load_cell_params([path])
+
+
+@pytest.mark.parametrize("tree, name, allowed", [
+    ({"desired_forse": 60.0}, "desired_forse", "did you mean 'pulling_controller.desired_force'"),
+    ({"sim.control_period": 0.002}, "sim.control_period", "a parameter of pulling_controller"),
+])
+def test_a_name_that_is_not_the_nodes_is_refused(tmp_path, tree, name, allowed) -> None:
+    path = node_file(tmp_path, {"pulling_controller": tree})
+    with pytest.raises(ConfigError) as caught:
+        load_cell_params([path])
+    assert caught.value.name == name and allowed in caught.value.allowed
+    assert caught.value.source == f"{path}, section 'pulling_controller'"

@@ -138,12 +138,19 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
         raise ConfigError(error.name, error.value, error.allowed, origin.get(error.name, "the defaults")) from None
 
 
+#: The nodes of the cell's graph, in the launcher's start order (the recorder first, the sim
+#: last); camera_controller runs with ``vision.source: camera`` only.
+CELL_NODES = ("recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "camera_controller",
+              "sim")
+
+
 def load_cell_params(files: Iterable[str | Path] = (), assignments: Iterable[str] = (),
                      experiment: int | None = None, node_name: str = "cell") -> CellParams:
-    """The defaults, overlaid by each parameter file (its ``/**`` and ``node_name`` sections),
+    """The defaults, overlaid by each parameter file (its ``/**`` section, its sections of the
+    cell's nodes and its ``node_name`` section: :func:`arms_cell.config.files.parameter_file_layers`),
     then by each ``name=value`` assignment; ``experiment`` 1 or 2 then sets the online
     correction off or on (paper §IV)."""
-    values, origin = layered_values(files, assignments, node_name, SPECS_BY_NAME)
+    values, origin = layered_values(files, assignments, node_name, SPECS_BY_NAME, CELL_NODES)
     if experiment is not None:
         values["cutting_controller.online_correction"] = experiment == 2
         origin["cutting_controller.online_correction"] = f"--experiment {experiment}"

@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from arms_cell.config.cell import SPECS_BY_NAME, cell_params
+from arms_cell.config.cell import CELL_NODES, SPECS_BY_NAME, cell_params
 from arms_cell.config.files import layered_values
 from arms_cell.study.spec import EXPERIMENT_PARAMETER, StudySpec
 
@@ -45,7 +45,7 @@ def plan_runs(spec: StudySpec, runner: str = "process") -> list[RunPlan]:
     """
     if runner not in RUNNERS:
         raise ValueError(f"runner {runner!r} is not one of {RUNNERS}")
-    base, origin = layered_values(spec.base, [], "cell", SPECS_BY_NAME)
+    base, origin = layered_values(spec.base, [], "cell", SPECS_BY_NAME, CELL_NODES)
     points = [dict(zip(spec.grid, levels)) for levels in itertools.product(*spec.grid.values())]
     plans: list[RunPlan] = []
     seen: set[str] = set()
