@@ -58,7 +58,7 @@ $(BUILD_STAMP): $(REQUIREMENTS_STAMP) $(SOURCES) | $(TF2_MSGS_STAMP)
 	touch $@
 
 run: setup
-	source ./env.sh && cell --experiment 2 --out $(OUT)/experiment_2
+	source ./env.sh && cell --experiment 2 --out $(OUT)/experiment_2 --overwrite
 
 test: setup
 	source ./env.sh && python -m pytest -q test

@@ -1,8 +1,8 @@
 """``cell``: the launcher. Starts every node of the cell as its own process, watches them,
 shows progress, stops them, and writes the run's summary from its bag.
 
-    cell --experiment {1,2} --out DIR [--params-file FILE ...] [--set NAME=VALUE ...]
-         [--domain N] [--timeout S]
+    cell --experiment {1,2} --out DIR [--overwrite] [--params-file FILE ...]
+         [--set NAME=VALUE ...] [--domain N] [--timeout S]
 
 The run's parameters are the package's defaults overlaid by each ``--params-file`` and then
 by each ``--set``; they are validated and checked (preflight) before any node starts, and
@@ -10,10 +10,15 @@ written in full to DIR/params.yaml, which every node gets. Each node runs as ``r
 arms_cell <node> --ros-args --params-file DIR/params.yaml`` where a ros2 command line is
 installed, else as the same installed executable (``<prefix>/lib/arms_cell/<node>``). The
 recorder starts first and the sim last, so nothing published is missed. Output:
-DIR/params.yaml, DIR/bag/ (the rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json.
-Exit status (:class:`arms_cell.exit_codes.ExitCode`): 0 when the muscles were separated, 1
+DIR/params.yaml, DIR/bag/ (the rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json; a
+DIR that holds an earlier run is refused unless ``--overwrite`` is given. Every run that ends
+writes DIR/summary.json: its ``outcome`` is separated, not separated, stopped at max_sim_time,
+failed (``failure`` says why: the supervisor's reason, or the node that died or fell silent) or
+interrupted. Exit status (:class:`arms_cell.exit_codes.ExitCode`): 0 when the muscles were separated, 1
 when the run ended otherwise, 2 for a bad configuration (before any motion), 3 when a node
-died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM.
+died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM / SIGHUP. The nodes cannot
+outlive the launcher: killed, it leaves none running (:mod:`arms_cell.nodes.lifeline`: the
+sim holds the arms, the recorder closes the bag, the others end).
 """
 
 from __future__ import annotations
@@ -31,24 +36,26 @@ from pathlib import Path
 from typing import IO, Any
 
 from arms_cell.cell.bag_summary import summary_from_bag
-from arms_cell.cell.cli import print_summary, write_run_parameters, write_summary
+from arms_cell.cell.metrics import FAILED, INTERRUPTED
+from arms_cell.cell.cli import add_output_arguments, claim_output, print_summary, write_run_parameters, write_summary
 from arms_cell.cell.preflight import check_cell
-from arms_cell.config.cell import CellParams
+from arms_cell.config.cell import CELL_NODES, CellParams
 from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
+from arms_cell.nodes.lifeline import LAUNCHER_PID_ENV
 from arms_cell.resources import PACKAGE_NAME
 
-#: Start order: the recorder first (it must hear everything), the sim last (it starts time).
-NODES = ["recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "sim"]
 #: With ``vision.source: camera`` the camera arm's controller runs too.
 CAMERA_NODES = ["camera_controller"]
+#: Start order (CELL_NODES'): the recorder first (it must hear everything), the sim last (it starts time).
+NODES = [name for name in CELL_NODES if name not in CAMERA_NODES]
 
 
 def cell_nodes(params: CellParams) -> list[str]:
     """The nodes of a run, in start order."""
-    extra = CAMERA_NODES if params.vision.source == "camera" else []
-    return [*NODES[:-1], *extra, NODES[-1]]
+    camera = params.vision.source == "camera"
+    return [name for name in CELL_NODES if camera or name not in CAMERA_NODES]
 STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
 #: The progress line: redrawn in place every TTY_PERIOD s on a terminal; elsewhere (a log, a
 #: pipe) written as a whole line when the phase or passage changes, and every LOG_PERIOD s.
@@ -64,7 +71,8 @@ class RunEnd(enum.Enum):
 
     FINISHED = "finished"  #: the sim ended the run: the supervisor is done or failed, or run.max_sim_time
     WALL_TIMEOUT = "wall timeout"  #: --timeout seconds of wall time went by first
-    NODE_FAILED = "node failed"  #: a node ended on its own
+    NODE_FAILED = "node failed"  #: a node ended on its own (or did not start)
+    INTERRUPTED = "interrupted"  #: Ctrl-C, SIGTERM or SIGHUP to the launcher
 
 
 @dataclass
@@ -94,9 +102,11 @@ class Progress:
     rtf: str = "?"
     failure: str = ""
     sim_ended: bool = False  # the sim holds the last state of the run (it ends it itself)
+    held_step: int | None = None  # the step of the state the sim said it holds (run ended, paused, arms held)
     last_print: float = field(default=0.0)
     shown: tuple[str, str] = ("", "")  # the phase and passage of the last line written
     open_line: bool = False  # a line redrawn in place is on the terminal, not yet ended
+    width: int = 0  # the length of the line drawn last (a shorter one is padded over it)
 
 
 def node_command(name: str, params_file: Path) -> list[str]:
@@ -140,7 +150,8 @@ class Launcher:
         self.processes: list[NodeProcess] = []
         self.progress = Progress()
         self.tty = sys.stdout.isatty()
-        self.env = node_environment(args.domain)
+        self.env = {**node_environment(args.domain), LAUNCHER_PID_ENV: str(os.getpid())}  # the nodes' lifeline
+        self.failure = ""  # why the run ended early, for the summary
 
     # -- processes --------------------------------------------------------------------------
     def start(self, name: str, params_file: Path) -> NodeProcess:
@@ -181,12 +192,11 @@ class Launcher:
         try:
             params = parameters_of(self.args, self.args.experiment)
             check_cell(params)
+            claim_output(self.out, self.args.overwrite)
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
             return ExitCode.BAD_CONFIGURATION
         (self.out / "logs").mkdir(parents=True, exist_ok=True)
-        if (self.out / "bag").exists():
-            shutil.rmtree(self.out / "bag")
         params_file = node_parameters(params, self.out)
         import rclpy
         from rclpy.signals import SignalHandlerOptions
@@ -207,27 +217,48 @@ class Launcher:
             print("cell: interrupted; stopping every node", file=sys.stderr)
             self.finish_recording(monitor, pause=True)
             self.stop()
-            return ExitCode.INTERRUPTED
+            end, self.failure = RunEnd.INTERRUPTED, "Ctrl-C, SIGTERM or SIGHUP to the launcher"
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
             self.stop()
-            return ExitCode.NODE_FAILED
+            end, self.failure = RunEnd.NODE_FAILED, str(exc)
         finally:
             monitor.destroy_node()
             rclpy.shutdown()
+        summary = self.summary(params, end, time.monotonic() - start)
+        write_summary(summary, self.out)
+        if summary["steps"]:
+            print_summary(summary)
+        print(f"summary: {self.out / 'summary.json'}  bag: {self.out / 'bag'}")
         if end is RunEnd.NODE_FAILED:
             return ExitCode.NODE_FAILED
-        summary = summary_from_bag(self.out / "bag", params, time.monotonic() - start)
+        if end is RunEnd.INTERRUPTED:
+            return ExitCode.INTERRUPTED
+        separated = summary["separated"] and end is RunEnd.FINISHED
+        return ExitCode.SEPARATED if separated else ExitCode.NOT_SEPARATED
+
+    def summary(self, params: CellParams, end: RunEnd, wall_time: float) -> dict[str, Any]:
+        """summary.json of the run from its bag, whatever ended it: after a fault, an interruption
+        or the wall-clock limit its outcome says so (failed, interrupted) and ``failure`` why; a
+        bag without one whole period gives only the outcome, the failure and ``steps`` 0."""
+        try:
+            summary = summary_from_bag(self.out / "bag", params, wall_time)
+        except ArmsCellError as exc:
+            print(f"cell: no figures from the bag: {exc}", file=sys.stderr)
+            summary = {"outcome": FAILED, "separated": False, "failure": "", "steps": 0}
+        if end is not RunEnd.FINISHED:
+            summary["outcome"] = FAILED if end is RunEnd.NODE_FAILED else INTERRUPTED
+            summary["failure"] = self.failure
+        summary["sim_steps"] = self.progress.held_step
+        if self.progress.held_step is not None and summary["steps"] != self.progress.held_step:
+            print(f"cell: warning: the bag ends at step {summary['steps']}, the sim at step "
+                  f"{self.progress.held_step} (the recorder's log names what is missing)", file=sys.stderr)
         summary["params_files"] = list(self.args.params_file)
         summary["params_set"] = list(self.args.assignments)
         summary["graph"] = True
         # the sim's own figure: simulated time over wall time since its first step
         summary["stepping_real_time_factor"] = float(self.progress.rtf) if self.progress.rtf != "?" else None
-        write_summary(summary, self.out)
-        print_summary(summary)
-        print(f"summary: {self.out / 'summary.json'}  bag: {self.out / 'bag'}")
-        separated = summary["separated"] and end is RunEnd.FINISHED
-        return ExitCode.SEPARATED if separated else ExitCode.NOT_SEPARATED
+        return summary
 
     def wait_ready(self, node: NodeProcess, marker: Path, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
@@ -244,12 +275,12 @@ class Launcher:
         start = time.monotonic()
         while True:
             rclpy.spin_once(monitor, timeout_sec=0.1)
-            self.show_progress()
+            self.show_progress(monitor)
             dead = self.dead()
             if dead is not None:
                 self.end_progress_line()
-                print(f"cell: node '{dead.name}' ended with exit code {dead.process.returncode}; "
-                      f"stopping the others. Its last lines:\n{dead.tail()}", file=sys.stderr)
+                self.failure = f"node '{dead.name}' ended with exit code {dead.process.returncode}"
+                print(f"cell: {self.failure}; stopping the others. Its last lines:\n{dead.tail()}", file=sys.stderr)
                 self.await_safe_stop(params)
                 self.finish_recording(monitor, pause=False)
                 self.stop()
@@ -261,7 +292,8 @@ class Launcher:
                 return RunEnd.FINISHED
             if max_wall and time.monotonic() - start > max_wall:
                 self.end_progress_line()
-                print(f"cell: no end after {max_wall:.0f} s of wall time; stopping", file=sys.stderr)
+                self.failure = f"no end after {max_wall:.0f} s of wall time (--timeout)"
+                print(f"cell: {self.failure}; stopping", file=sys.stderr)
                 self.finish_recording(monitor, pause=True)
                 self.stop()
                 return RunEnd.WALL_TIMEOUT
@@ -276,31 +308,42 @@ class Launcher:
         if sim.process.returncode == ExitCode.NODE_FAILED:
             held = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
             print("cell: the sim stopped the arms safely:\n" + "\n".join(held), file=sys.stderr)
+            self.failure += "".join(f"; {line.split(']: ', 1)[-1]}" for line in held if "silent" in line)
 
     def finish_recording(self, monitor, pause: bool) -> None:
-        """Pause the sim (so time stops), then stop the recorder: on SIGINT it records what is
-        still coming (until its topics are quiet, arms_cell.nodes.recorder) and closes the bag."""
+        """Pause the sim (so time stops), then stop the recorder: on SIGINT it records until the
+        bag holds the sim's final period (arms_cell.nodes.recorder) and closes the bag."""
         if pause and any(n.name == "sim" and n.process.poll() is None for n in self.processes):
             monitor.pause_sim()
         self.stop(["recorder"])
 
-    def show_progress(self) -> None:
-        """The progress line: redrawn in place on a terminal, else whole lines (TTY_PERIOD, LOG_PERIOD)."""
+    def show_progress(self, monitor) -> None:
+        """The progress line: redrawn in place on a terminal, else whole lines (TTY_PERIOD,
+        LOG_PERIOD); before the first state, what the start still waits for."""
         p = self.progress
         now = time.monotonic()
-        state = (p.phase, p.passage)
+        starting = p.phase == Progress.phase
+        state = (self.awaited(monitor) if starting else p.phase, p.passage)
         due = (now - p.last_print >= TTY_PERIOD if self.tty
                else state != p.shown or now - p.last_print >= LOG_PERIOD)
         if not due:
             return
         p.last_print, p.shown = now, state
-        line = (f"cell: {p.phase:8s} passage {p.passage}  links intact {p.links_intact:>3}  "
+        line = (f"cell: starting, waiting for {state[0]}" if starting else
+                f"cell: {p.phase:8s} passage {p.passage}  links intact {p.links_intact:>3}  "
                 f"sim {float(p.sim_time):7.2f} s  x{p.rtf} real time")
         if self.tty:
-            print(f"\r{line} ", end="", flush=True)
-            p.open_line = True
+            print(f"\r{line:<{p.width}} ", end="", flush=True)
+            p.open_line, p.width = True, len(line)
         else:
             print(line, flush=True)
+
+    def awaited(self, monitor) -> str:
+        """What the start waits for: the nodes the launcher's node does not see yet, else the
+        sim's first state (the nodes' own wait for the graph, ``lockstep.start_grace``)."""
+        seen = set(monitor.get_node_names())
+        unseen = [node.name for node in self.processes if node.name not in seen]
+        return f"nodes: {', '.join(unseen)}" if unseen else "the first state (discovery)"
 
     def end_progress_line(self) -> None:
         """End the line redrawn in place on the terminal, if one is open (before other output)."""
@@ -314,7 +357,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--experiment", type=int, choices=(1, 2), default=2,
                         help="1: the guide line fixed at each passage's start; 2 (default): corrected online "
                              "from the camera")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created)")
+    add_output_arguments(parser)
     add_parameter_arguments(parser)
     parser.add_argument("--domain", type=int, default=None, metavar="N", help="ROS_DOMAIN_ID for every node (0-101)")
     parser.add_argument("--timeout", type=float, default=900.0, metavar="S",
@@ -327,8 +370,8 @@ def main(argv: list[str] | None = None) -> int:
     def interrupt(signum: int, frame: Any) -> None:
         raise Interrupted()
 
-    signal.signal(signal.SIGINT, interrupt)
-    signal.signal(signal.SIGTERM, interrupt)
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):  # SIGHUP: the terminal closed
+        signal.signal(signum, interrupt)
     return Launcher(args).run()
 
 

@@ -44,7 +44,7 @@ def test_the_camera_cell_runs_its_seven_nodes_to_the_time_limit(camera_run) -> N
     out, _, result = camera_run
     assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # not separated in 1.5 s
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["outcome"] == "timeout" and summary["links_cut"] > 0
+    assert summary["outcome"] == "stopped at max_sim_time" and summary["links_cut"] > 0
     assert (out / "logs" / "camera_controller.log").exists()
     assert summary["camera_line_error"]["frames"] > 0
 

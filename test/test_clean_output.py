@@ -12,9 +12,10 @@ import sys
 from pathlib import Path
 
 import pytest
+import rclpy
 
 from arms_cell.exit_codes import ExitCode
-from arms_cell.launch import Launcher
+from arms_cell.launch import Launcher, NodeProcess
 from test_report import write_bag  # a synthetic run whose report draws scene pictures (PyBullet)
 
 #: The checkout's commands, as the other tests run them (``cell`` only for its --help: no graph here).
@@ -116,14 +117,29 @@ def test_the_cell_progress_is_whole_lines_off_a_terminal(tmp_path: Path,
                                                          capsys: pytest.CaptureFixture[str]) -> None:
     launcher = Launcher(argparse.Namespace(out=tmp_path, domain=None))
     assert not launcher.tty  # captured: not a terminal
-    progress = launcher.progress
-    launcher.show_progress()
-    progress.phase, progress.passage = "cut", "1"
-    launcher.show_progress()  # a new phase: a new line at once
-    launcher.show_progress()  # nothing new: no line
-    launcher.end_progress_line()
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=60)  # a domain of its own: the launcher's node alone
+    monitor = rclpy.create_node("cell_launcher", context=context)
+    vision = subprocess.Popen(["sleep", "30"])  # a node process started, not yet seen in the graph
+    try:
+        with open(tmp_path / "vision.log", "w") as log:
+            launcher.processes.append(NodeProcess("vision", vision, tmp_path / "vision.log", log))
+            progress = launcher.progress
+            launcher.show_progress(monitor)
+            launcher.processes.clear()  # now every started node is seen
+            launcher.show_progress(monitor)
+            progress.phase, progress.passage = "cut", "1"
+            launcher.show_progress(monitor)  # a new phase: a new line at once
+            launcher.show_progress(monitor)  # nothing new: no line
+            launcher.end_progress_line()
+    finally:
+        vision.kill()
+        vision.wait()
+        monitor.destroy_node()
+        rclpy.shutdown(context=context)
     out = capsys.readouterr().out
     assert "\r" not in out
-    assert out.splitlines() == [line for line in out.splitlines() if line.startswith("cell: ")]
-    assert [line.split()[1:3] for line in out.splitlines()] == [["starting", "passage"], ["cut", "passage"]]
+    assert out.splitlines()[:2] == ["cell: starting, waiting for nodes: vision",
+                                    "cell: starting, waiting for the first state (discovery)"]
+    assert [line.split()[1:3] for line in out.splitlines()[2:]] == [["cut", "passage"]]
     assert out.endswith("\n")

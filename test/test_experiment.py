@@ -33,7 +33,7 @@ def experiment_2(experiment_2_cell) -> dict:
 def test_experiment_2_separates_the_muscles_level_by_level(experiment_2, experiment_2_cell) -> None:
     """Five passages (Table II), passage k cutting the 16 links of level k, no muscle damage."""
     summary = experiment_2
-    assert summary["outcome"] == "done" and summary["separated"]
+    assert summary["outcome"] == "separated" and summary["separated"]
     assert summary["links_cut"] == summary["links_total"] == 80
     assert summary["links_broken"] == 0
     assert summary["muscle_damage"] == 0
@@ -76,7 +76,7 @@ def test_the_claims_hold_at_the_configuration_for_watching_live() -> None:
     """At LIVE_VIEWING (the 5 ms cycle, the one-period command delay): five passages, 16 links
     each, no damage, and Table II's claims."""
     summary = InProcessCell(load_cell_params(assignments=LIVE_VIEWING, experiment=2)).run()
-    assert summary["outcome"] == "done" and summary["muscle_damage"] == 0
+    assert summary["outcome"] == "separated" and summary["muscle_damage"] == 0
     assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
     assert_table_ii_claims(summary)
 
@@ -86,7 +86,7 @@ def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_
     """The paper's baseline (the line fitted at the end of each descent, not corrected) tracks
     worse than experiment 2 on every passage (measured: 1.5–2.2 times the RMS)."""
     experiment_1 = InProcessCell(load_cell_params(experiment=1)).run()
-    assert experiment_1["outcome"] == "done" and not experiment_1["online_correction"]
+    assert experiment_1["outcome"] == "separated" and not experiment_1["online_correction"]
     assert len(experiment_1["passages"]) == len(experiment_2["passages"])
     for baseline, corrected in zip(experiment_1["passages"], experiment_2["passages"]):
         assert baseline["tracking_error_rms_m"] > 1.3 * corrected["tracking_error_rms_m"], (baseline, corrected)
@@ -125,7 +125,7 @@ def test_experiment_cli_writes_the_summary(tmp_path) -> None:
     assert result.returncode == 1, result.stderr  # 1.5 s is not enough to separate
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["experiment"] == 1 and summary["online_correction"] is False
-    assert summary["outcome"] == "timeout" and summary["sim_time_s"] == pytest.approx(1.5)
+    assert summary["outcome"] == "stopped at max_sim_time" and summary["sim_time_s"] == pytest.approx(1.5)
     speed = summary["real_time_factor"]  # reported, not judged here (benchmarks/ do that)
     assert np.isfinite(speed)
 
@@ -143,7 +143,7 @@ def test_experiment_runs_a_changed_tissue_with_the_substeps_and_mesh_it_needs(tm
     assert result.returncode == 1, result.stderr  # ran to run.max_sim_time, stably
     assert note in result.stdout, result.stdout
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert summary["outcome"] == "timeout" and summary["params_set"] == [change, "run.max_sim_time=0.5"]
+    assert summary["outcome"] == "stopped at max_sim_time" and summary["params_set"] == [change, "run.max_sim_time=0.5"]
 
 
 @pytest.mark.integration
@@ -157,3 +157,18 @@ def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
     assert "pulling_controller.desired_force" in result.stderr and "-5.0" in result.stderr
     assert "[0, 300]" in result.stderr
     assert not (tmp_path / "o" / "summary.json").exists()
+
+
+@pytest.mark.integration
+def test_experiment_cli_keeps_an_earlier_run_unless_told_to_overwrite_it(tmp_path) -> None:
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "arms_cell.experiment", "--out", str(out), "--set", "run.max_sim_time=0.05"]
+    assert subprocess.run(command, capture_output=True, text=True, timeout=120).returncode == 1
+    first = (out / "summary.json").read_text()
+    refused = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2
+    assert f"{out} already holds a run (bag, summary.json)" in refused.stderr and "--overwrite" in refused.stderr
+    assert (out / "summary.json").read_text() == first and (out / "bag" / "metadata.yaml").is_file()
+    again = subprocess.run([*command, "--overwrite"], capture_output=True, text=True, timeout=120)
+    assert again.returncode == 1, again.stderr
+    assert (out / "bag" / "metadata.yaml").is_file()

@@ -76,6 +76,21 @@ def test_unknown_parameter_file(tmp_path) -> None:
     assert result.returncode == 2 and "nope.yaml: parameter file not found" in result.stderr
 
 
+@pytest.mark.integration
+@pytest.mark.parametrize("earlier", ["bag", "summary.json"])
+def test_an_output_folder_holding_a_run_is_refused_unless_overwrite(tmp_path, earlier) -> None:
+    out = tmp_path / "run"
+    out.mkdir()
+    if earlier == "bag":
+        (out / earlier).mkdir()
+    else:
+        (out / earlier).write_text("{}")
+    result = subprocess.run(["cell", "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2, result.stderr
+    assert f"{out} already holds a run ({earlier})" in result.stderr and "--overwrite" in result.stderr
+    assert (out / earlier).exists() and not (out / "logs").exists()  # kept, and no node started
+
+
 #: The refusal of a command stamped for step 5 at each command delay d: the sim waits at the
 #: state of step d (with d = 1 it holds the arms over period 0 at once) for the answers to step 0.
 EARLY_STAMP_REFUSAL = {0: "stamped for step 5, the state is step 0: answers to step 0 are awaited",
@@ -139,6 +154,10 @@ def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_pat
     assert "node 'cutting_controller' ended with exit code -9" in stderr
     assert "silent: cutting_controller" in stderr and "arms held" in stderr
     assert not processes_of(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "failed" and summary["steps"] == summary["sim_steps"] > 0
+    assert summary["failure"].startswith("node 'cutting_controller' ended with exit code -9")
+    assert "silent: cutting_controller" in summary["failure"]
     assert assert_valid_bag(out / "bag") > 0
     last = [m.message for m in read_bag(out / "bag", topics.CUTTING_JOINTS.name)][-1]
     assert max(abs(v) for v in last.velocity) < 0.05
@@ -151,10 +170,42 @@ def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
     wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
     launcher.send_signal(signal.SIGTERM)
     # A hang detector, not a speed goal: the launcher's own limits (the sim's pause 2 x 5 s, the
-    # drain 1 s, STOP_TIMEOUT per node group) end any stop within 31 s; a healthy one takes ~3 s.
+    # drain 3 s, STOP_TIMEOUT per node group) end any stop within 33 s; a healthy one takes ~3 s.
     _, stderr = launcher.communicate(timeout=120)
     assert launcher.returncode == 130, stderr
     assert "did not end within" not in stderr  # every node ended on its SIGINT, none was killed
+    assert not processes_of(out), processes_of(out)
+    assert assert_valid_bag(out / "bag") > 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "interrupted" and summary["steps"] == summary["sim_steps"] > 0
+
+
+@pytest.mark.integration
+def test_a_killed_launcher_leaves_no_node_running_the_arms_held_and_the_bag_closed(tmp_path) -> None:
+    out = tmp_path / "run"
+    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=96)
+    wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
+    launcher.kill()
+    launcher.wait()
+    # a hang detector, not a speed goal: the sim's safe stop and the recorder's drain are bounded
+    wait_until(lambda: not processes_of(out), 60, lambda: f"the nodes to end: {processes_of(out)}")
+    sim_log = (out / "logs" / "sim.log").read_text()
+    assert "the launcher is gone" in sim_log and "arms held" in sim_log
+    assert "the bag holds the sim's final period" in (out / "logs" / "recorder.log").read_text()
+    assert assert_valid_bag(out / "bag") > 0
+    for arm in ("cutting_arm", "pulling_arm"):
+        last = [m.message for m in read_bag(out / "bag", topics.ARM_JOINTS[arm].name)][-1]
+        assert max(abs(v) for v in last.velocity) < 1e-3, arm
+
+
+@pytest.mark.integration
+def test_sighup_to_the_launcher_stops_the_cell_as_ctrl_c_does(tmp_path) -> None:
+    out = tmp_path / "run"
+    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=97)
+    wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
+    launcher.send_signal(signal.SIGHUP)
+    _, stderr = launcher.communicate(timeout=120)
+    assert launcher.returncode == 130, stderr
     assert not processes_of(out), processes_of(out)
     assert assert_valid_bag(out / "bag") > 0
 

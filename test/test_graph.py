@@ -49,7 +49,7 @@ def test_launcher_separates_the_muscles_and_exits_0(graph_run) -> None:
     out, _, result = graph_run
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["separated"] and summary["outcome"] == "done" and summary["graph"]
+    assert summary["separated"] and summary["outcome"] == "separated" and summary["graph"]
     assert summary["links_cut"] == summary["links_total"] == 80
     assert summary["muscle_damage"] == 0
     assert "passage 5" in result.stdout  # the summary is printed
@@ -158,7 +158,7 @@ def test_a_one_line_parameter_file_of_a_stiffer_tissue_runs_the_graph(tmp_path) 
                       "--domain", str(DOMAIN + 2), timeout=300)
     assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # 0.4 s does not separate
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["outcome"] == "timeout" and summary["sim_time_s"] == pytest.approx(0.4, abs=2e-3)
+    assert summary["outcome"] == "stopped at max_sim_time" and summary["sim_time_s"] == pytest.approx(0.4, abs=2e-3)
     assert summary["params_files"] == [str(one_line)] and summary["links_broken"] == 0
     assert "3 substeps of 0.333 ms" in (tmp_path / "run" / "logs" / "sim.log").read_text()
 

@@ -122,7 +122,7 @@ def test_a_bad_spec_exits_2_before_ray_starts(tmp_path, monkeypatch, capsys) -> 
     assert "'gird'" in capsys.readouterr().err
 
 
-SUMMARY = {"outcome": "done", "separated": True, "links_cut": 80, "links_total": 80, "links_broken": 0,
+SUMMARY = {"outcome": "separated", "separated": True, "links_cut": 80, "links_total": 80, "links_broken": 0,
            "muscle_damage": 1, "muscle_damage_max_depth_m": 0.0024, "pulling_force_steady_mean_n": 99.6,
            "pulling_force_steady_std_n": 0.6, "sim_time_s": 33.0, "wall_time_s": 30.0,
            "passages": [{"passage": k, "links_cut": 16, "tracking_error_rms_m": 0.0008 * k, "tracking_error_max_m": 0.002,

@@ -45,7 +45,7 @@ def run(tmp_path_factory) -> tuple[Path, Path]:
     result = subprocess.run(["cell", "--out", str(base / "run"), "--experiment", "2", "--params-file", str(config),
                              "--domain", str(DOMAIN)], capture_output=True, text=True, timeout=300, env=env)
     assert result.returncode == 1, result.stdout[-3000:] + result.stderr[-3000:]  # a timeout: not separated
-    assert json.loads((base / "run" / "summary.json").read_text())["outcome"] == "timeout"
+    assert json.loads((base / "run" / "summary.json").read_text())["outcome"] == "stopped at max_sim_time"
     return base / "run", config
 
 

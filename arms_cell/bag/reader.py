@@ -116,6 +116,25 @@ def topic_counts(
     return dict(counts)
 
 
+class RawTopic(NamedTuple):
+    """A topic as a file stores it: its channel and its schema."""
+
+    channel: Channel
+    schema: Schema | None
+
+
+def raw_records(
+    directory: str | os.PathLike[str], *, allow_truncated: bool = False
+) -> tuple[list[RawTopic], Iterator[tuple[Channel, Message]]]:
+    """Every topic of a bag (with no message too) and every message undecoded, file after file,
+    each file in log-time order: what a copy of the bag needs. Raises as :func:`read_bag` does."""
+    sources = _open_sources(Path(directory), allow_truncated)
+    topics = [RawTopic(channel, source.schemas.get(channel.schema_id))
+              for source in sources for channel in source.channels.values()]
+    messages = ((channel, message) for source in sources for _, channel, message in source.messages(None, None, None))
+    return topics, messages
+
+
 @dataclass(frozen=True)
 class _Source:
     """One .mcap file: its schemas, channels and message counts, and how to read its messages."""

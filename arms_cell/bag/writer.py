@@ -112,6 +112,9 @@ class BagWriter:
         name: str,
         msg_type: str,
         qos: QosProfile | Sequence[QosProfile] | None = None,
+        *,
+        definition: str | None = None,
+        type_hash: str | None = None,
     ) -> None:
         """Declare a topic before writing to it.
 
@@ -120,6 +123,8 @@ class BagWriter:
             msg_type: ``pkg/msg/Type`` (``pkg/Type`` is accepted and stored in full).
             qos: the publisher's offered QoS profile, or one per publisher; keys and values as
                 in :func:`arms_cell.bag.metadata.qos_profiles_yaml`; ``None`` for rclpy's default.
+            definition, type_hash: the type's ``ros2msg`` schema text and its RIHS01 hash, as
+                another bag stores them (a copy keeps them); ``None``: from the installed .msg files.
 
         Adding a topic again with the same type does nothing.
 
@@ -146,10 +151,10 @@ class BagWriter:
                 name=name,
                 msg_type=msg_type,
                 offered_qos_profiles=qos_profiles_yaml(profiles),
-                type_description_hash=type_description_hash(msg_type, self._prefixes),
+                type_description_hash=type_hash or type_description_hash(msg_type, self._prefixes),
             )
             if msg_type not in self._schemas:
-                text = message_definition(msg_type, self._prefixes)
+                text = definition if definition is not None else message_definition(msg_type, self._prefixes)
                 self._schemas[msg_type] = self._mcap.register_schema(
                     msg_type, SCHEMA_ENCODING, text.encode("utf-8"))
             self._channels[name] = self._mcap.register_channel(

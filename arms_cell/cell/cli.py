@@ -3,16 +3,40 @@ parameter file, its summary.json and the summary's lines."""
 
 from __future__ import annotations
 
+import argparse
 import json
+import shutil
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from arms_cell.config.cell import CellParams
 from arms_cell.config.files import write_parameter_file
+from arms_cell.errors import ArmsCellError
 
 PARAMS_FILE = "params.yaml"
 BAG_DIRECTORY = "bag"
+SUMMARY_FILE = "summary.json"
+
+
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--out DIR`` and ``--overwrite``, as both runners' commands take them."""
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the run DIR already holds (its bag and summary); without it such a DIR is "
+                             "refused")
+
+
+def claim_output(out: Path, overwrite: bool) -> None:
+    """Make ``out`` ready for a new run: refused (ArmsCellError naming what is there) if it holds
+    an earlier run's bag or summary, unless ``overwrite``, which removes them (as ``ros2 bag
+    record`` refuses an existing output)."""
+    held = [path for path in (out / BAG_DIRECTORY, out / SUMMARY_FILE) if path.exists()]
+    if held and not overwrite:
+        raise ArmsCellError(f"{out} already holds a run ({', '.join(path.name for path in held)}): "
+                            "give --overwrite to replace it, or another --out")
+    for path in held:
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
 
 
 def write_run_parameters(params: CellParams, out: Path, extra: Mapping[str, Any] | None = None,
@@ -30,7 +54,7 @@ def write_run_parameters(params: CellParams, out: Path, extra: Mapping[str, Any]
 
 def write_summary(summary: dict, out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
-    path = out / "summary.json"
+    path = out / SUMMARY_FILE
     path.write_text(json.dumps(summary, indent=2) + "\n")
     return path
 

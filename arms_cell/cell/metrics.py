@@ -211,18 +211,36 @@ class RunTotals:
     joint_limit_crossings: dict[str, int]
 
 
+#: summary.json's ``outcome``: how the run ended.
+SEPARATED = "separated"  # the supervisor ran its passages and no link is left
+NOT_SEPARATED = "not separated"  # it ran its passages, and links are left
+STOPPED_AT_MAX_SIM_TIME = "stopped at max_sim_time"  # run.max_sim_time came first
+FAILED = "failed"  # the supervisor failed the run, or (graph) a node died or fell silent: ``failure`` says why
+INTERRUPTED = "interrupted"  # (graph) Ctrl-C, SIGTERM or SIGHUP to the launcher
+
+
+def run_outcome(phase: Phase, links_intact: int) -> str:
+    """The outcome of a run whose supervisor's last phase is ``phase``, ``links_intact`` left."""
+    if phase is Phase.FAILED:
+        return FAILED
+    if phase is Phase.DONE:
+        return SEPARATED if links_intact == 0 else NOT_SEPARATED
+    return STOPPED_AT_MAX_SIM_TIME
+
+
 def make_summary(
-    params: CellParams, figures: RunFigures, totals: RunTotals, outcome: str, failure: str,
+    params: CellParams, figures: RunFigures, totals: RunTotals, phase: Phase, failure: str,
     steps: int, wall_time: float, camera_line: CameraLineFigures | None = None,
 ) -> dict[str, Any]:
-    """The summary.json of a run (the same keys for the in-process runner and the graph), with
-    ``camera_line_error`` when the line came from the camera's images."""
+    """The summary.json of a run (the same keys for the in-process runner and the graph) whose
+    supervisor's last phase is ``phase``, with ``camera_line_error`` when the line came from the
+    camera's images."""
     online = params.cutting_controller.online_correction
     sim_time = steps * params.dt
     return {
         "experiment": 2 if online else 1,
         "online_correction": online,
-        "outcome": outcome,
+        "outcome": run_outcome(phase, totals.links_intact),
         "separated": totals.links_intact == 0,
         "failure": failure,
         **asdict(totals),

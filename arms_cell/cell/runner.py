@@ -154,6 +154,5 @@ class InProcessCell:
             torque_clamps={arm: self.scene.arms[arm].guard.clamp_count for arm in ARM_NAMES},
             joint_limit_crossings={arm: self.scene.limit_crossings[arm] for arm in ARM_NAMES},
         )
-        outcome = supervisor.phase.value if supervisor.finished else "timeout"
-        return make_summary(self.params, self.figures, totals, outcome, supervisor.failure,
+        return make_summary(self.params, self.figures, totals, supervisor.phase, supervisor.failure,
                             self.scene.step_index, wall_time, self.line_figures)

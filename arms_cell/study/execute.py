@@ -46,7 +46,7 @@ def run_graph(plan: RunPlan, run_dir: Path, domain: int | None) -> tuple[int, di
     run_dir.mkdir(parents=True, exist_ok=True)
     given = write_parameter_file(run_dir / "run_params.yaml", plan.values, "# this run's parameters (sweep)\n")
     command = [launcher, "--experiment", str(plan.experiment), "--out", str(run_dir), "--params-file", str(given),
-               "--domain", str(domain), "--timeout", "0"]
+               "--domain", str(domain), "--timeout", "0", "--overwrite"]  # an unfinished run's folder
     log_path = run_dir / "launcher.log"
     with open(log_path, "w") as log:
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
