@@ -57,6 +57,11 @@ def cell_nodes(params: CellParams) -> list[str]:
     camera = params.vision.source == "camera"
     return [name for name in CELL_NODES if camera or name not in CAMERA_NODES]
 STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
+#: s the launcher looks for another cell's nodes on its ROS domain before starting its own
+#: (discovery on localhost takes tens of milliseconds; the nodes check again as they start)
+DISCOVERY_WAIT = 1.0
+#: s the launcher listens, after pausing the sim, for the sim's word of the state it holds
+HOLDING_WAIT = 1.0
 #: The progress line: redrawn in place every TTY_PERIOD s on a terminal; elsewhere (a log, a
 #: pipe) written as a whole line when the phase or passage changes, and every LOG_PERIOD s.
 TTY_PERIOD, LOG_PERIOD = 0.5, 10.0
@@ -196,8 +201,6 @@ class Launcher:
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
             return ExitCode.BAD_CONFIGURATION
-        (self.out / "logs").mkdir(parents=True, exist_ok=True)
-        params_file = node_parameters(params, self.out)
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
@@ -205,6 +208,15 @@ class Launcher:
 
         rclpy.init(args=[], domain_id=self.args.domain, signal_handler_options=SignalHandlerOptions.NO)
         monitor = Monitor(self.progress)
+        running = monitor.cell_nodes_seen(CELL_NODES, DISCOVERY_WAIT)
+        if running:
+            print(f"cell: error: ROS domain {self.env.get('ROS_DOMAIN_ID', '0')} already runs a cell (nodes: "
+                  f"{', '.join(running)}); give each cell its own --domain", file=sys.stderr)
+            monitor.destroy_node()
+            rclpy.shutdown()
+            return ExitCode.BAD_CONFIGURATION
+        (self.out / "logs").mkdir(parents=True, exist_ok=True)
+        params_file = node_parameters(params, self.out)
         start = time.monotonic()
         try:
             for name in cell_nodes(params):
@@ -281,7 +293,7 @@ class Launcher:
                 self.end_progress_line()
                 self.failure = f"node '{dead.name}' ended with exit code {dead.process.returncode}"
                 print(f"cell: {self.failure}; stopping the others. Its last lines:\n{dead.tail()}", file=sys.stderr)
-                self.await_safe_stop(params)
+                self.await_safe_stop(monitor, params)
                 self.finish_recording(monitor, pause=False)
                 self.stop()
                 return RunEnd.NODE_FAILED
@@ -298,13 +310,18 @@ class Launcher:
                 self.stop()
                 return RunEnd.WALL_TIMEOUT
 
-    def await_safe_stop(self, params: CellParams) -> None:
-        """Give the sim the time to notice the silence and hold the arms (then it exits)."""
+    def await_safe_stop(self, monitor, params: CellParams) -> None:
+        """Give the sim the time to notice the silence and hold the arms (then it exits),
+        hearing what it says meanwhile (the state it holds)."""
+        import rclpy
+
         sim = next(n for n in self.processes if n.name == "sim")
-        try:
-            sim.process.wait(timeout=params.lockstep.timeout + 10.0)
-        except subprocess.TimeoutExpired:
-            return
+        deadline = time.monotonic() + params.lockstep.timeout + 10.0
+        while sim.process.poll() is None:
+            if time.monotonic() > deadline:
+                return
+            rclpy.spin_once(monitor, timeout_sec=0.1)
+        rclpy.spin_once(monitor, timeout_sec=0.0)
         if sim.process.returncode == ExitCode.NODE_FAILED:
             held = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
             print("cell: the sim stopped the arms safely:\n" + "\n".join(held), file=sys.stderr)
@@ -315,6 +332,7 @@ class Launcher:
         bag holds the sim's final period (arms_cell.nodes.recorder) and closes the bag."""
         if pause and any(n.name == "sim" and n.process.poll() is None for n in self.processes):
             monitor.pause_sim()
+            monitor.hear_holding(HOLDING_WAIT)
         self.stop(["recorder"])
 
     def show_progress(self, monitor) -> None:

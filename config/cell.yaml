@@ -71,6 +71,8 @@
       wait_for_nodes: [cutting_controller, pulling_controller, supervisor, vision]
       # wall-clock pause after discovery before the first state, s (number in [0, 60])
       start_grace: 1.0
+      # wall-clock limit of a node's wait for the graph (the nodes it waits for seen, its publishers matched, the recorder hearing every node); beyond it the node names what is missing and exits 3, s (number in [1, 3600])
+      start_timeout: 120.0
       # rate at which the safe stop brakes every joint (q_ddot = -rate q_dot), 1/s (number in [0, 500])
       hold_damping: 20.0
       # sim time of the safe stop before the node exits, s (number in [0, 60])

@@ -162,7 +162,7 @@ def test_experiment_cli_rejects_a_bad_parameter(tmp_path) -> None:
 @pytest.mark.integration
 def test_experiment_cli_keeps_an_earlier_run_unless_told_to_overwrite_it(tmp_path) -> None:
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "arms_cell.experiment", "--out", str(out), "--set", "run.max_sim_time=0.05"]
+    command = [sys.executable, "-m", "arms_cell.experiment", "--out", str(out), "--set", "run.max_sim_time=0.1"]
     assert subprocess.run(command, capture_output=True, text=True, timeout=120).returncode == 1
     first = (out / "summary.json").read_text()
     refused = subprocess.run(command, capture_output=True, text=True, timeout=120)

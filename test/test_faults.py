@@ -5,12 +5,16 @@ from __future__ import annotations
 import json
 import os
 import signal
+import struct
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+from mcap_ros2.reader import read_ros2_messages
 
 from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
@@ -37,6 +41,22 @@ def wait_for_log(path: Path, text: str, timeout: float = 120.0) -> None:
 def processes_of(out: Path) -> list[str]:
     found = subprocess.run(["pgrep", "-af", str(out)], capture_output=True, text=True).stdout
     return [line for line in found.splitlines() if "pgrep" not in line]
+
+
+def kill_mid_run(out: Path, config: Path, domain: int, node: str, once: str) -> tuple[int, str]:
+    """A cell whose ``node`` is killed (SIGKILL) once the supervisor's log says ``once``: the
+    launcher's exit status and stderr."""
+    launcher = start_cell(out, config, domain)
+    try:
+        wait_for_log(out / "logs" / "supervisor.log", once)
+        victim = [line for line in processes_of(out) if f"lib/arms_cell/{node}" in line]
+        assert victim, processes_of(out)
+        os.kill(int(victim[0].split()[0]), signal.SIGKILL)
+        _, stderr = launcher.communicate(timeout=120)
+    finally:
+        if launcher.poll() is None:
+            launcher.kill()
+    return launcher.returncode, stderr
 
 
 def assert_valid_bag(bag: Path) -> int:
@@ -140,17 +160,8 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
 @pytest.mark.integration
 def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_path) -> None:
     out = tmp_path / "run"
-    launcher = start_cell(out, overlay(tmp_path, SILENCE_TIMEOUT), domain=92)
-    try:
-        wait_for_log(out / "logs" / "supervisor.log", "cut, passage 1")
-        victim = [line for line in processes_of(out) if "lib/arms_cell/cutting_controller" in line]
-        assert victim, processes_of(out)
-        os.kill(int(victim[0].split()[0]), signal.SIGKILL)
-        stdout, stderr = launcher.communicate(timeout=120)
-    finally:
-        if launcher.poll() is None:
-            launcher.kill()
-    assert launcher.returncode == 3, stderr
+    code, stderr = kill_mid_run(out, overlay(tmp_path, SILENCE_TIMEOUT), 92, "cutting_controller", "cut, passage 1")
+    assert code == 3, stderr
     assert "node 'cutting_controller' ended with exit code -9" in stderr
     assert "silent: cutting_controller" in stderr and "arms held" in stderr
     assert not processes_of(out)
@@ -161,6 +172,42 @@ def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_pat
     assert assert_valid_bag(out / "bag") > 0
     last = [m.message for m in read_bag(out / "bag", topics.CUTTING_JOINTS.name)][-1]
     assert max(abs(v) for v in last.velocity) < 0.05
+
+
+@pytest.mark.integration
+def test_a_killed_recorders_bag_is_repaired_into_one_that_every_reader_opens(tmp_path) -> None:
+    out = tmp_path / "run"
+    code, stderr = kill_mid_run(out, overlay(tmp_path, SILENCE_TIMEOUT), 99, "recorder", "approach, passage 1")
+    assert code == 3, stderr
+    assert "node 'recorder' ended with exit code -9" in stderr and not processes_of(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "failed" and summary["failure"].startswith("node 'recorder' ended")
+    with open(next((out / "bag").glob("*.mcap")), "rb") as stream, pytest.raises((McapError, struct.error)):
+        for _ in StreamReader(stream, validate_crcs=True).records:  # mcap's own reader: it stops at the cut chunk
+            pass
+    result = subprocess.run(["bag", "repair", str(out / "bag"), "--out", str(tmp_path / "repaired")],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "was damaged" in result.stdout, result.stdout + result.stderr
+    readable = assert_valid_bag(tmp_path / "repaired")  # indexed, and rosbags decodes every message
+    assert readable == sum(1 for _ in read_bag(tmp_path / "repaired")) > 0
+    assert sum(1 for _ in read_ros2_messages(str(next((tmp_path / "repaired").glob("*.mcap"))))) == readable
+    # every period up to what the recorder had finished: the ground truth of each step once
+    steps = [int(m.message.data[0]) for m in read_bag(tmp_path / "repaired", topics.GROUND_TRUTH.name)]
+    assert steps == list(range(len(steps)))
+
+
+@pytest.mark.integration
+def test_ctrl_c_during_the_start_up_stops_everything_and_says_so_in_the_summary(tmp_path) -> None:
+    out = tmp_path / "run"
+    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=63)
+    wait_for_log(out / "logs" / "recorder.log", "recorder ready")  # the other nodes are starting
+    launcher.send_signal(signal.SIGINT)
+    _, stderr = launcher.communicate(timeout=120)
+    assert launcher.returncode == 130, stderr
+    assert not processes_of(out), processes_of(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "interrupted" and "Ctrl-C" in summary["failure"]
+    assert (out / "bag" / "metadata.yaml").is_file()  # the recorder closed its bag
 
 
 @pytest.mark.integration
@@ -226,6 +273,32 @@ def test_two_cells_on_two_domains_do_not_see_each_other(tmp_path) -> None:
         assert "rejected command" not in (out / "logs" / "sim.log").read_text()
     strip = lambda s: {k: v for k, v in s.items() if "time" not in k and k != "params_files"}  # noqa: E731
     assert strip(summaries[0]) == strip(summaries[1])  # identical, undisturbed runs
+
+
+@pytest.mark.integration
+def test_a_second_cell_on_the_domain_of_a_running_one_is_refused_and_mixes_nothing(tmp_path) -> None:
+    first, second = tmp_path / "first", tmp_path / "second"
+    first.mkdir()
+    second.mkdir()
+    running = start_cell(first / "run", overlay(first, dict(QUICK_MOVES, **{"run.max_sim_time": 2.0})), domain=62)
+    intruder = None
+    try:
+        wait_for_log(first / "run" / "logs" / "supervisor.log", "approach, passage 1")
+        intruder = start_cell(second / "run", overlay(second, QUICK_MOVES), domain=62)
+        _, refused = intruder.communicate(timeout=180)
+        _, stderr = running.communicate(timeout=300)
+    finally:
+        for launcher in (running, intruder):
+            if launcher is not None and launcher.poll() is None:
+                launcher.kill()
+    assert intruder.returncode == 2, refused  # refused before any node started
+    assert "ROS domain 62 already runs a cell (nodes: " in refused and "give each cell its own --domain" in refused
+    assert not (second / "run" / "logs").exists()
+    assert running.returncode == 1, stderr  # the first ran on to run.max_sim_time, undisturbed
+    assert "rejected command" not in (first / "run" / "logs" / "sim.log").read_text()
+    steps = [int(m.message.data[0]) for m in read_bag(first / "run" / "bag", topics.GROUND_TRUTH.name)]
+    assert steps == list(range(2001))  # one sim, each state once
+    assert json.loads((first / "run" / "summary.json").read_text())["outcome"] == "stopped at max_sim_time"
 
 
 def test_discovery_stays_on_localhost_by_default(monkeypatch) -> None:

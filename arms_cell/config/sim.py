@@ -44,6 +44,9 @@ class LockstepParams(ParamGroup):
                                             "launcher adds the recorder, and camera_controller with vision.source "
                                             "camera)")
     start_grace: float = param(1.0, "wall-clock pause after discovery before the first state, s", 0.0, 60.0)
+    start_timeout: float = param(120.0, "wall-clock limit of a node's wait for the graph (the nodes it waits for "
+                                 "seen, its publishers matched, the recorder hearing every node); beyond it the "
+                                 "node names what is missing and exits 3, s", 1.0, 3600.0)
     hold_damping: float = param(20.0, "rate at which the safe stop brakes every joint (q_ddot = -rate q_dot), 1/s",
                                 0.0, 500.0)
     hold_time: float = param(0.5, "sim time of the safe stop before the node exits, s", 0.0, 60.0)

@@ -108,6 +108,12 @@ ARM_COMMANDS = {"cutting_arm": CUTTING_COMMAND, "pulling_arm": PULLING_COMMAND, 
 ARM_DESCRIPTIONS = {"cutting_arm": CUTTING_DESCRIPTION, "pulling_arm": PULLING_DESCRIPTION,
                     "camera_arm": CAMERA_DESCRIPTION}
 
+#: Not recorded: the recorder says, once, that it hears every node of the run (their names, in
+#: a std_msgs/String); the sim starts time only after that (discovery between two processes
+#: can be one-sided for a few seconds on a loaded machine, and a message sent meanwhile would
+#: be lost to the bag).
+RECORDER_HEARS = "/recorder/hears"
+
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state
 PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes

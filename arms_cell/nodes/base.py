@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
+from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, TimeoutException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -294,7 +295,7 @@ class DrainingNode(Node):
     through :meth:`publisher` and act in :meth:`process`, called once after each burst; they
     set ``self.params`` (the cell's parameters) in their constructor.
 
-    Nothing is taken before the graph is up (:meth:`graph_ready`, for ``lockstep.start_grace``
+    Nothing is taken before the graph is up (:meth:`graph_missing`, for ``lockstep.start_grace``
     s on end): every node of ``lockstep.wait_for_nodes`` is seen and each of this node's
     publishers has matched every subscriber the graph knows of its topic. Discovery is not
     instantaneous, and a volatile message published before its reader matched (a supervisor
@@ -325,36 +326,61 @@ class DrainingNode(Node):
             self.get_logger().info(self.loop.counters.line())
 
     def await_graph(self) -> bool:
-        """Serve the node's services and timers until :meth:`graph_ready` has held for
-        ``lockstep.start_grace`` s (then log how long the start-up took, and how long the wait);
-        False if the context was shut down meanwhile."""
-        grace, ready_since = self.params.lockstep.start_grace, None
-        set_up, waiting_since = process_age(), time.monotonic()
+        """Serve the node's services and timers until the graph is up (:meth:`graph_missing`
+        says nothing) for ``lockstep.start_grace`` s on end (then log how long the start-up
+        took, and how long the wait); False if the context was shut down meanwhile. Beyond
+        ``lockstep.start_timeout`` the node logs what is missing and exits 3."""
+        lockstep = self.params.lockstep
+        ready_since, set_up, waiting_since = None, process_age(), time.monotonic()
         while self.context.ok():
-            if not self.graph_ready():
+            missing = self.graph_missing()
+            if missing:
                 ready_since = None
             elif ready_since is None:
                 ready_since = time.monotonic()
-            if ready_since is not None and time.monotonic() - ready_since >= grace:
+            now = time.monotonic()
+            if ready_since is not None and now - ready_since >= lockstep.start_grace:
                 self.get_logger().info(f"graph up: {set_up:.2f} s from the process's start to the node's set-up, "
-                                       f"then {time.monotonic() - waiting_since:.2f} s waiting for the graph "
-                                       f"(discovery, {grace:g} s of lockstep.start_grace)")
+                                       f"then {now - waiting_since:.2f} s waiting for the graph "
+                                       f"(discovery, {lockstep.start_grace:g} s of lockstep.start_grace)")
                 return True
+            if missing and now - waiting_since > lockstep.start_timeout:
+                self.get_logger().error(f"the graph is not up after {lockstep.start_timeout:g} s "
+                                        f"(lockstep.start_timeout): {missing}")
+                raise SystemExit(ExitCode.NODE_FAILED)
             self.loop.serve()
             time.sleep(SERVE_PERIOD)
         return False
 
-    def graph_ready(self) -> bool:
-        """Every node this one waits for is up, and every subscriber known of each topic it
-        publishes is matched."""
-        wanted = set(self.params.lockstep.wait_for_nodes) - {self.get_name()}
-        if not wanted <= set(self.get_node_names()):
-            return False
-        return all(publisher.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(publisher.topic_name))
-                   for publisher in self.publishers)
+    def graph_missing(self) -> str:
+        """What the graph still lacks before this node may take its first input ("" when it is
+        up): a node it waits for not yet seen, or a subscriber known of one of its topics not yet
+        matched. ArmsCellError if two nodes of the graph bear this node's name (another cell on
+        the same ROS domain: the two must not mix their messages)."""
+        names = self.get_node_names()
+        if names.count(self.get_name()) > 1:
+            domain = os.environ.get("ROS_DOMAIN_ID", "0")
+            raise ArmsCellError(f"another node named '{self.get_name()}' is on ROS domain {domain}: another cell "
+                                f"runs there; give each cell its own --domain")
+        unseen = sorted(set(self.params.lockstep.wait_for_nodes) - {self.get_name()} - set(names))
+        if unseen:
+            return f"nodes not seen: {', '.join(unseen)}"
+        known = self.get_subscriptions_info_by_topic
+        unmatched = [publisher.topic_name for publisher in self.publishers
+                     if publisher.get_subscription_count() < len(known(publisher.topic_name))]
+        return f"subscribers not matched on {', '.join(unmatched)}" if unmatched else ""
 
     def start(self) -> None:
         """What the node does once the graph is up, before its first input is taken."""
+
+    def deliver(self, timeout: float) -> None:
+        """Wait (at most ``timeout`` s in all) until every matched reader has acknowledged what
+        this node published: before it exits, so its last messages are not lost with it. A
+        reader that died never acknowledges; the others' acknowledgements come in meanwhile."""
+        deadline = time.monotonic() + timeout
+        for publisher in self.publishers:
+            left = max(0.0, deadline - time.monotonic())
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
 
     def on_launcher_gone(self) -> None:
         """The launcher that started this node has ended (called from the lifeline's thread):

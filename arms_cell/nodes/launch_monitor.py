@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+from collections.abc import Iterable
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -40,6 +42,24 @@ class Monitor(Node):
         self.progress.links_intact = values.get("links_intact", "?")
         self.progress.sim_time = values.get("sim_time_s", "0")
         self.progress.rtf = values.get("real_time_factor", "?")
+
+    def cell_nodes_seen(self, names: Iterable[str], wait: float) -> list[str]:
+        """The nodes of ``names`` the graph shows within ``wait`` s (another cell's, before this
+        one starts its own)."""
+        names, deadline = set(names), time.monotonic() + wait
+        while True:
+            seen = sorted(names & set(self.get_node_names()))
+            if seen or time.monotonic() >= deadline:
+                return seen
+            time.sleep(0.05)
+
+    def hear_holding(self, wait: float) -> None:
+        """Spin (at most ``wait`` s) until the sim has said which state it holds."""
+        import rclpy
+
+        deadline = time.monotonic() + wait
+        while self.progress.held_step is None and time.monotonic() < deadline:
+            rclpy.spin_once(self, timeout_sec=0.05)
 
     def pause_sim(self, timeout: float = 5.0) -> str:
         """Ask the sim to stop advancing time; returns its answer ('paused at step N')."""

@@ -12,7 +12,7 @@ present, not a replay of the last thousand messages. The latched topics (/tf_sta
 robot descriptions, published once) keep their one message for every late reader, as tf2's
 static broadcaster and robot_state_publisher do: transient-local, depth 1. No node takes an input (the sim
 starts no time) before its publishers have matched every subscriber known to the graph, the
-recorder's included (:meth:`arms_cell.nodes.base.DrainingNode.graph_ready`).
+recorder's included (:meth:`arms_cell.nodes.base.DrainingNode.graph_missing`).
 
 The camera's images are lockstep topics too (the vision waits on them), with a history of
 ``IMAGE_DEPTH`` images instead of a thousand: at most two are in flight in lockstep, the recorder
@@ -36,7 +36,8 @@ IMAGE_DEPTH = 30
 IMAGE_TOPICS = frozenset(t.name for t in (topics.COLOR_IMAGE, topics.DEPTH_IMAGE))
 
 #: Published once, kept for late readers.
-LATCHED_TOPICS = frozenset(t.name for t in (topics.TF_STATIC, *topics.ARM_DESCRIPTIONS.values()))
+LATCHED_TOPICS = frozenset([*(t.name for t in (topics.TF_STATIC, *topics.ARM_DESCRIPTIONS.values())),
+                            topics.RECORDER_HEARS])
 
 
 def qos_of(topic: str, depth: int = LOCKSTEP_DEPTH) -> QoSProfile:

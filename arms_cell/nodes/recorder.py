@@ -20,6 +20,9 @@ to the log time.
 Readiness: once every subscription and the stop service exist, the node logs ``recorder ready``
 and then creates the empty file ``<recorder.output>/.ready`` (left in the bag directory; readers
 ignore it). A launcher can wait for that file, or for the subscriptions to match its publishers.
+Then, once it hears every node of ``lockstep.wait_for_nodes`` and the sim (they are in its view
+of the graph: it has discovered their processes), it publishes their names once on
+``/recorder/hears`` (latched); the sim starts time only after that.
 
 Stop: SIGINT or SIGTERM stop the spinning; the recorder then records until the bag holds the
 sim's final period: the sim has said on /sim/status that it holds its state (the run's end, a
@@ -44,12 +47,13 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
@@ -70,6 +74,7 @@ STOP_SERVICE = "/recorder/stop"
 READY_FILE = ".ready"
 BATCH_S = 0.005  # messages gather this long between takes: fewer wake-ups, off the lockstep's path
 DRAIN_QUIET_S = 0.2  # after a signal, with no word of the sim's end: empty after this long without data
+HEARING_PERIOD = 0.05  # s between two looks for the nodes of the run before saying all are heard
 DRAIN_MAX_S = 3.0  # the drain ends after this long in any case (ros2 launch escalates at 5 s)
 
 
@@ -107,6 +112,11 @@ class Recorder(Node):
                 self._writer.add_topic(name, TOPIC_TYPES[name], offered_qos(name))
                 self._subscribe(name, cls, params.qos_depth)
             self.create_service(Trigger, STOP_SERVICE, self._on_stop)
+            self._hears = self.create_publisher(String, cell_topics.RECORDER_HEARS, qos_of(cell_topics.RECORDER_HEARS))
+            self._awaited = (set(cell.lockstep.wait_for_nodes) | {"sim"}) - {NODE_NAME}
+            self._listening = self.create_timer(HEARING_PERIOD, self._say_when_every_node_is_heard,
+                                                clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time: it
+            # does not run before the sim starts
         except BaseException:
             self._writer.close()
             raise
@@ -123,6 +133,17 @@ class Recorder(Node):
             last[topic] = data
 
         self.loop.subscribe(cls, topic, write_one, qos_of(topic, depth), raw=True)
+
+    def _say_when_every_node_is_heard(self) -> None:
+        """Once every node of the run is in this node's view of the graph: say so (latched), once;
+        until then, every few seconds, which nodes it does not hear yet."""
+        unheard = sorted(self._awaited - set(self.get_node_names()))
+        if not unheard:
+            self._hears.publish(String(data=", ".join(sorted(self._awaited))))
+            self.get_logger().info(f"hears every node: {', '.join(sorted(self._awaited))}")
+            self._listening.cancel()
+        else:
+            self.get_logger().info(f"does not hear yet: {', '.join(unheard)}", throttle_duration_sec=5.0)
 
     def _on_stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.message = self.close()

@@ -23,6 +23,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
@@ -36,8 +37,12 @@ from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.publications import SimPublications, sim_status, wire
+from arms_cell.nodes.qos import qos_of
 from arms_cell.sim.scene import Scene
 
+#: s the sim waits, after a safe stop, for its last messages to be acknowledged before it exits
+#: (a reader that died never acknowledges: the wait is bounded)
+DELIVERY_TIMEOUT = 2.0
 #: Which node sends each arm's commands.
 COMMAND_SOURCES = {"cutting_arm": "cutting_controller", "pulling_arm": "pulling_controller",
                    "camera_arm": "camera_controller"}
@@ -53,13 +58,13 @@ class SimNode(DrainingNode):
         self.arm_names = self.scene.arm_names
         self.outputs = SimPublications(self.params, self.scene)
         self.pubs = {topic.name: self.publisher(topic) for topic in self.outputs.topics}
-        for name, msg in self.outputs.fixed():
-            self.pubs[name].publish(msg)
         self.command_inputs = {
             arm: self.subscribe(JointState, topics.ARM_COMMANDS[arm].name, lambda msg, a=arm: self.on_command(a, msg))
             for arm in self.arm_names}
         self.decisions, self.decision_input = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
+        self.recorder_hears = "recorder" not in self.params.lockstep.wait_for_nodes  # no recorder: nothing to wait for
+        self.create_subscription(String, topics.RECORDER_HEARS, self.on_recorder_hears, qos_of(topics.RECORDER_HEARS))
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
         self.gate = self.new_gate()
         self.rejection_log = RateLimitedLog(1.0)
@@ -90,12 +95,22 @@ class SimNode(DrainingNode):
                 f"after {waited:.1f} s: silent: {', '.join(silent)}; stopping the arms safely")
             self.safe_stop()
 
+    def on_recorder_hears(self, msg: String) -> None:
+        self.recorder_hears = True
+
+    def graph_missing(self) -> str:
+        """What :meth:`DrainingNode.graph_missing` says, and whether the recorder hears every node."""
+        missing = super().graph_missing()
+        return missing or ("" if self.recorder_hears else f"the recorder's word on {topics.RECORDER_HEARS}")
+
     def start(self) -> None:
         """Once every wanted node is up and every subscriber of each topic this node publishes
-        is matched (nothing published at t = 0 is lost): the state at t = 0, and the periods
-        that need no answer (the hold while k < sim.command_delay)."""
+        is matched (nothing published at t = 0 is lost): the latched messages, the state at
+        t = 0, and the periods that need no answer (the hold while k < sim.command_delay)."""
         self.started = True
         self.get_logger().info(f"all nodes up ({sorted(self.params.lockstep.wait_for_nodes)}); starting at t = 0")
+        for name, msg in self.outputs.fixed():  # the latched ones: /tf_static, the robot descriptions
+            self.pubs[name].publish(msg)
         self.wall_start = time.monotonic()
         self.publish_state()
         self.process()
@@ -170,6 +185,7 @@ class SimNode(DrainingNode):
         speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in self.arm_names}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
         self.say_holding(topics.ARMS_HELD)
+        self.deliver(DELIVERY_TIMEOUT)
         raise SystemExit(ExitCode.NODE_FAILED)
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
