@@ -24,7 +24,7 @@ from arms_cell.study.outcome import ERROR_TAIL, RunStatus, outcome
 from arms_cell.study.plan import RunPlan
 from arms_cell.study.results import run_dir
 
-#: ROS domains of graph runs, one per run in flight; the test suite's fixed domains are 61-95.
+#: ROS domains of graph runs, one per run in flight; the test suite's fixed domains are 60-99.
 GRAPH_DOMAINS = range(20, 60)
 CANCEL_GRACE = 45.0  # s a cancelled graph run gets to stop its launcher and nodes before its worker is killed
 POLL = 0.25  # s between checks of the runs in flight
