@@ -8,8 +8,8 @@ The run's parameters are the package's defaults overlaid by each ``--params-file
 by each ``--set``; they are validated and checked (preflight) before any node starts, and
 written in full to DIR/params.yaml, which every node gets. Each node runs as ``ros2 run
 arms_cell <node> --ros-args --params-file DIR/params.yaml`` where a ros2 command line is
-installed, else as the same installed executable (``<prefix>/lib/arms_cell/<node>``). The
-recorder starts first and the sim last, so nothing published is missed. Output:
+installed, else as the same installed executable (``<prefix>/lib/arms_cell/<node>``). They
+start at once; nothing is published before the recorder hears every node, so nothing is missed. Output:
 DIR/params.yaml, DIR/bag/ (the rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json; a
 DIR that holds an earlier run is refused unless ``--overwrite`` is given. Every run that ends
 writes DIR/summary.json: its ``outcome`` is separated, not separated, stopped at max_sim_time,
@@ -219,10 +219,10 @@ class Launcher:
         params_file = node_parameters(params, self.out)
         start = time.monotonic()
         try:
+            # all at once: nothing is published before the recorder hears every node (the nodes'
+            # wait for the graph, arms_cell.nodes.base.DrainingNode.graph_missing)
             for name in cell_nodes(params):
-                node = self.start(name, params_file)
-                if name == "recorder":
-                    self.wait_ready(node, self.out / "bag" / ".ready")
+                self.start(name, params_file)
             end = self.watch(monitor, params)
         except Interrupted:
             self.end_progress_line()
@@ -271,13 +271,6 @@ class Launcher:
         # the sim's own figure: simulated time over wall time since its first step
         summary["stepping_real_time_factor"] = float(self.progress.rtf) if self.progress.rtf != "?" else None
         return summary
-
-    def wait_ready(self, node: NodeProcess, marker: Path, timeout: float = 30.0) -> None:
-        deadline = time.monotonic() + timeout
-        while not marker.exists():
-            if node.process.poll() is not None or time.monotonic() > deadline:
-                raise ArmsCellError(f"{node.name} did not get ready (exit {node.process.poll()}):\n{node.tail()}")
-            time.sleep(0.05)
 
     def watch(self, monitor, params: CellParams) -> RunEnd:
         """Show progress until the run ends; every node is stopped when this returns."""

@@ -8,7 +8,7 @@ its process's start to its set-up done (imports, parameters, models: what the no
 then when the sim published its first state. Last, the import time of each node's module
 (``python -X importtime``: the packages that cost most), idle.
 
-    python benchmarks/bench_startup.py [--repeats 2] [--sim-time 0.05] [--domain 88]
+    python benchmarks/bench_startup.py [--repeats 2] [--sim-time 0.1] [--domain 88]
 
 Run after `make setup` in a shell opened with `. ./env.sh`.
 """
@@ -22,7 +22,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections import defaultdict
 from pathlib import Path
 
 from arms_cell.config import load_cell_params
@@ -55,21 +54,22 @@ def one_run(out: Path, sim_time: float, domain: int) -> dict[str, tuple[float, f
 
 
 def import_costs(module: str, top: int = 6) -> list[tuple[str, float]]:
-    """The top-level packages a fresh interpreter spends most on when importing ``module``."""
+    """The packages (other than arms_cell) a fresh interpreter spends most on when importing
+    ``module``: each package's cumulative time where it is imported first, in seconds."""
     result = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"],
                             capture_output=True, text=True, check=True)
-    costs: dict[str, float] = defaultdict(float)
+    costs: dict[str, float] = {}
     for line in result.stderr.splitlines():
-        match = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)", line)
-        if match and len(match[2]) == 1:  # a package imported at the top level: its cumulative time
-            costs[match[3].split(".")[0]] += int(match[1]) / 1e6
+        match = re.match(r"import time:\s+\d+ \|\s+(\d+) \| *(\S+)$", line)
+        if match and "." not in match[2] and match[2] != "arms_cell":
+            costs[match[2]] = max(costs.get(match[2], 0.0), int(match[1]) / 1e6)
     return sorted(costs.items(), key=lambda item: -item[1])[:top]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=2)
-    parser.add_argument("--sim-time", type=float, default=0.05)
+    parser.add_argument("--sim-time", type=float, default=0.1)
     parser.add_argument("--domain", type=int, default=88)
     args = parser.parse_args()
     nodes = [*cell_nodes(load_cell_params()), "first state"]
