@@ -43,12 +43,12 @@ from arms_cell.config.cell import CELL_NODES, CellParams
 from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
-from arms_cell.nodes.lifeline import LAUNCHER_PID_ENV
+from arms_cell.nodes.lifeline import LAUNCHER_PID_ENV, STOP_SIGNALS, accept_stop_signals
 from arms_cell.resources import PACKAGE_NAME
 
 #: With ``vision.source: camera`` the camera arm's controller runs too.
 CAMERA_NODES = ["camera_controller"]
-#: Start order (CELL_NODES'): the recorder first (it must hear everything), the sim last (it starts time).
+#: The nodes of a geometric-camera run (CELL_NODES' order: the order they are started in, and stopped in reverse).
 NODES = [name for name in CELL_NODES if name not in CAMERA_NODES]
 
 
@@ -381,7 +381,8 @@ def main(argv: list[str] | None = None) -> int:
     def interrupt(signum: int, frame: Any) -> None:
         raise Interrupted()
 
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):  # SIGHUP: the terminal closed
+    accept_stop_signals()  # and so do the nodes it starts
+    for signum in STOP_SIGNALS:  # SIGHUP: the terminal closed
         signal.signal(signum, interrupt)
     return Launcher(args).run()
 

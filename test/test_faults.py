@@ -211,11 +211,12 @@ def test_ctrl_c_during_the_start_up_stops_everything_and_says_so_in_the_summary(
 
 
 @pytest.mark.integration
-def test_sigterm_stops_everything_and_leaves_a_valid_bag(tmp_path) -> None:
+@pytest.mark.parametrize("signum, domain", [(signal.SIGTERM, 93), (signal.SIGHUP, 97)], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_or_sighup_stops_everything_as_ctrl_c_does_and_leaves_a_valid_bag(tmp_path, signum, domain) -> None:
     out = tmp_path / "run"
-    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=93)
+    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=domain)
     wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
-    launcher.send_signal(signal.SIGTERM)
+    launcher.send_signal(signum)  # SIGHUP: the terminal closed
     # A hang detector, not a speed goal: the launcher's own limits (the sim's pause 2 x 5 s, the
     # drain 3 s, STOP_TIMEOUT per node group) end any stop within 33 s; a healthy one takes ~3 s.
     _, stderr = launcher.communicate(timeout=120)
@@ -243,18 +244,6 @@ def test_a_killed_launcher_leaves_no_node_running_the_arms_held_and_the_bag_clos
     for arm in ("cutting_arm", "pulling_arm"):
         last = [m.message for m in read_bag(out / "bag", topics.ARM_JOINTS[arm].name)][-1]
         assert max(abs(v) for v in last.velocity) < 1e-3, arm
-
-
-@pytest.mark.integration
-def test_sighup_to_the_launcher_stops_the_cell_as_ctrl_c_does(tmp_path) -> None:
-    out = tmp_path / "run"
-    launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=97)
-    wait_for_log(out / "logs" / "supervisor.log", "approach, passage 1")
-    launcher.send_signal(signal.SIGHUP)
-    _, stderr = launcher.communicate(timeout=120)
-    assert launcher.returncode == 130, stderr
-    assert not processes_of(out), processes_of(out)
-    assert assert_valid_bag(out / "bag") > 0
 
 
 @pytest.mark.integration

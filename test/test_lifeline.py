@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
+import sys
 import threading
 
 import pytest
@@ -56,3 +58,26 @@ def test_a_process_not_started_by_the_launcher_watches_nothing(monkeypatch, valu
         monkeypatch.setenv(lifeline.LAUNCHER_PID_ENV, value)
     assert lifeline.launcher_pid() is None
     assert lifeline.watch_launcher(lambda: None) is None
+
+
+SELF_INTERRUPT = """
+import os, signal, sys, time
+if sys.argv[1] == "accept":
+    from arms_cell.nodes.lifeline import accept_stop_signals
+    accept_stop_signals()
+os.kill(os.getpid(), signal.SIGINT)
+time.sleep(0.5)
+print("not interrupted")
+"""
+
+
+@pytest.mark.parametrize("accept", [True, False], ids=["accepted", "left blocked"])
+def test_a_process_started_with_the_stop_signals_blocked_gets_them_once_it_accepts_them(accept) -> None:
+    """As under a Ray worker, which blocks SIGINT: the mask is inherited across fork and exec."""
+    result = subprocess.run([sys.executable, "-c", SELF_INTERRUPT, "accept" if accept else "no"],
+                            preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_BLOCK, lifeline.STOP_SIGNALS),
+                            capture_output=True, text=True, timeout=60)
+    if accept:
+        assert result.returncode != 0 and "KeyboardInterrupt" in result.stderr
+    else:
+        assert result.returncode == 0 and "not interrupted" in result.stdout

@@ -138,8 +138,8 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
         raise ConfigError(error.name, error.value, error.allowed, origin.get(error.name, "the defaults")) from None
 
 
-#: The nodes of the cell's graph, in the launcher's start order (the recorder first, the sim
-#: last); camera_controller runs with ``vision.source: camera`` only.
+#: The nodes of the cell's graph, in the order the launcher starts them (and stops them in reverse:
+#: the sim first); camera_controller runs with ``vision.source: camera`` only.
 CELL_NODES = ("recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "camera_controller",
               "sim")
 

@@ -34,7 +34,7 @@ from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
-from arms_cell.nodes.lifeline import watch_launcher
+from arms_cell.nodes.lifeline import accept_stop_signals, watch_launcher
 from arms_cell.nodes.qos import qos_of
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
 
@@ -64,6 +64,7 @@ def run_node(name: str, factory: Callable[[], DrainingNode], args: list[str] | N
     ``SystemExit(code)`` exits with that code.
     """
     code = ExitCode.OK
+    accept_stop_signals()
     try:
         with ros_initialised(args):
             node = factory()

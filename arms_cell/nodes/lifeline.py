@@ -6,18 +6,31 @@ terminal's SIGHUP reaches them. It therefore names itself in the nodes' environm
 (``ARMS_CELL_LAUNCHER_PID``), and each node watches that process from a thread blocked on a
 Linux pidfd (``os.pidfd_open``: woken when the process ends, no polling; elsewhere the thread
 checks every POLL_S). When the launcher is gone, ``on_gone`` is called once, from that thread.
+The launcher and every node also unblock the stop signals at their start
+(:func:`accept_stop_signals`).
 """
 
 from __future__ import annotations
 
 import os
 import select
+import signal
 import threading
 import time
 from collections.abc import Callable
 
 LAUNCHER_PID_ENV = "ARMS_CELL_LAUNCHER_PID"
+#: The signals that stop a node (and the launcher) cleanly.
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM, signal.SIGHUP})
 POLL_S = 0.5  # where pidfds do not exist: how often the launcher is looked for
+
+
+def accept_stop_signals() -> None:
+    """Unblock the stop signals in this thread (the main one), and so in the processes it starts.
+    A blocked signal mask is inherited across fork and exec: a Ray worker blocks SIGINT, so
+    under ``sweep`` a launcher and its nodes never got the SIGINT that stops them cleanly, and
+    were killed after STOP_TIMEOUT (their bags cut short)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
 
 def launcher_pid() -> int | None:

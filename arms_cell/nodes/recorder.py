@@ -65,7 +65,7 @@ from arms_cell.interfaces import topics as cell_topics
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 from arms_cell.interfaces.topics import TOPIC_TYPES
 from arms_cell.nodes.base import LeanLoop, message_class
-from arms_cell.nodes.lifeline import watch_launcher
+from arms_cell.nodes.lifeline import accept_stop_signals, watch_launcher
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_DEPTH, qos_of
 
@@ -228,6 +228,7 @@ def offered_qos(topic: str) -> dict[str, Any]:
 def main(args: list[str] | None = None) -> int:
     """Run the recorder until SIGINT, SIGTERM or ``/recorder/stop``; 0 on a clean stop."""
     stop = threading.Event()
+    accept_stop_signals()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     watch_launcher(stop.set)  # a launcher's death stops the recording as a signal does
