@@ -10,5 +10,5 @@ timings:
     - [make run, 2 min 7 s, 2026-12-23, "clean clone after make test, quiet machine: 32.8 s simulated at x0.30 while stepping"]
     - [experiment (one in-process run to separation), about 35 s, 2026-12-14, alone on a free core]
     - [experiment --set vision.source=camera, about 100 s, 2026-12-16, alone on a free core]
-    - [make test, 14 min 47 s, 2026-12-23, "clean clone (.ci/run), 1112 tests; 16 min 24 s with the set-up, pip's cache warm"]
-    - [make test-fast, 1 min 43 s, 2026-12-23, "1024 tests (the unit tier), in the working checkout"]
+    - [make test, 16 min 21 s, 2026-12-23, "clean clone (.ci/run), 1148 tests; 18 min 6 s with the set-up, pip's cache warm"]
+    - [make test-fast, 1 min 37 s to 2 min 4 s, 2026-12-23, "1048 tests (the unit tier), in the working checkout, two runs"]
