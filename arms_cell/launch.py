@@ -77,6 +77,7 @@ class RunEnd(enum.Enum):
     FINISHED = "finished"  #: the sim ended the run: the supervisor is done or failed, or run.max_sim_time
     WALL_TIMEOUT = "wall timeout"  #: --timeout seconds of wall time went by first
     NODE_FAILED = "node failed"  #: a node ended on its own (or did not start)
+    NODE_REFUSED = "node refused"  #: a node refused its configuration (exit 2), e.g. another cell on the domain
     INTERRUPTED = "interrupted"  #: Ctrl-C, SIGTERM or SIGHUP to the launcher
 
 
@@ -242,6 +243,8 @@ class Launcher:
         if summary["steps"]:
             print_summary(summary)
         print(f"summary: {self.out / 'summary.json'}  bag: {self.out / 'bag'}")
+        if end is RunEnd.NODE_REFUSED:
+            return ExitCode.BAD_CONFIGURATION
         if end is RunEnd.NODE_FAILED:
             return ExitCode.NODE_FAILED
         if end is RunEnd.INTERRUPTED:
@@ -259,7 +262,7 @@ class Launcher:
             print(f"cell: no figures from the bag: {exc}", file=sys.stderr)
             summary = {"outcome": FAILED, "separated": False, "failure": "", "steps": 0}
         if end is not RunEnd.FINISHED:
-            summary["outcome"] = FAILED if end is RunEnd.NODE_FAILED else INTERRUPTED
+            summary["outcome"] = FAILED if end in (RunEnd.NODE_FAILED, RunEnd.NODE_REFUSED) else INTERRUPTED
             summary["failure"] = self.failure
         summary["sim_steps"] = self.progress.held_step
         if self.progress.held_step is not None and summary["steps"] != self.progress.held_step:
@@ -289,7 +292,8 @@ class Launcher:
                 self.await_safe_stop(monitor, params)
                 self.finish_recording(monitor, pause=False)
                 self.stop()
-                return RunEnd.NODE_FAILED
+                refused = dead.process.returncode == ExitCode.BAD_CONFIGURATION
+                return RunEnd.NODE_REFUSED if refused else RunEnd.NODE_FAILED
             if self.progress.sim_ended:
                 self.end_progress_line()
                 self.finish_recording(monitor, pause=True)

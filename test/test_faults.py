@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import struct
 import subprocess
@@ -280,9 +281,13 @@ def test_a_second_cell_on_the_domain_of_a_running_one_is_refused_and_mixes_nothi
         for launcher in (running, intruder):
             if launcher is not None and launcher.poll() is None:
                 launcher.kill()
-    assert intruder.returncode == 2, refused  # refused before any node started
-    assert "ROS domain 62 already runs a cell (nodes: " in refused and "give each cell its own --domain" in refused
-    assert not (second / "run" / "logs").exists()
+    assert intruder.returncode == 2, refused
+    # by the launcher before any node started, or (discovery slower than the launcher's look) by
+    # the first of its nodes to see a node of its own name, before that node took any input
+    by_launcher = "ROS domain 62 already runs a cell (nodes: " in refused
+    assert by_launcher or re.search(r"another node named '\w+' is on ROS domain 62", refused), refused
+    assert "give each cell its own --domain" in refused
+    assert (second / "run" / "logs").exists() is not by_launcher
     assert running.returncode == 1, stderr  # the first ran on to run.max_sim_time, undisturbed
     assert "rejected command" not in (first / "run" / "logs" / "sim.log").read_text()
     steps = [int(m.message.data[0]) for m in read_bag(first / "run" / "bag", topics.GROUND_TRUTH.name)]
