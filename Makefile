@@ -81,8 +81,13 @@ clean:
 # docs/*.md (the parameter and topic tables, and the figures of docs/data/ and the committed
 # studies; tests check them); `make docs-data` re-runs the in-process runs of docs/data/runs/
 # those figures come from (then `make docs`).
-.PHONY: docs docs-data
+.PHONY: docs docs-data docs-faults
 docs: config
 
 docs-data: setup
 	source ./env.sh && python -m arms_cell.study.docs_tables --run
+
+# The fault matrix's figures for docs/troubleshooting.md (every row a whole cell, ~8 min); then `make docs`.
+docs-faults: setup
+	echo "# Measured $$(date -u +%F) by make docs-faults (test/test_fault_matrix.py), $$(nproc) cores" > docs/data/faults.jsonl
+	source ./env.sh && ARMS_CELL_FAULT_RECORD=$(CURDIR)/docs/data/faults.jsonl python -m pytest -q test/test_fault_matrix.py

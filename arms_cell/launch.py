@@ -16,7 +16,10 @@ writes DIR/summary.json: its ``outcome`` is separated, not separated, stopped at
 failed (``failure`` says why: the supervisor's reason, or the node that died or fell silent) or
 interrupted. Exit status (:class:`arms_cell.exit_codes.ExitCode`): 0 when the muscles were separated, 1
 when the run ended otherwise, 2 for a bad configuration (before any motion), 3 when a node
-died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM / SIGHUP. The nodes cannot
+died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM / SIGHUP. A run that does not
+reach its end (a node died, the sim fell silent, an interruption, --timeout) first has the sim
+brake and hold the arms (SIGINT mid-run), then the recorder close the bag on the sim's last
+state; a stopped process (SIGSTOP) is named, and continued so that it ends. The nodes cannot
 outlive the launcher: killed, it leaves none running (:mod:`arms_cell.nodes.lifeline`: the
 sim holds the arms, the recorder closes the bag, the others end).
 """
@@ -43,6 +46,7 @@ from arms_cell.config.cell import CELL_NODES, CellParams
 from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
+from arms_cell.interfaces import topics
 from arms_cell.nodes.lifeline import LAUNCHER_PID_ENV, STOP_SIGNALS, accept_stop_signals
 from arms_cell.resources import PACKAGE_NAME
 
@@ -60,8 +64,9 @@ STOP_TIMEOUT = 10.0  # s a node gets to end after SIGINT before SIGKILL
 #: s the launcher looks for another cell's nodes on its ROS domain before starting its own
 #: (discovery on localhost takes tens of milliseconds; the nodes check again as they start)
 DISCOVERY_WAIT = 1.0
-#: s the launcher listens, after pausing the sim, for the sim's word of the state it holds
-HOLDING_WAIT = 1.0
+#: s the sim may be silent (no /sim/status though it holds no state) beyond lockstep.timeout
+#: (what it waits for a silent node) and three of its status periods, before it is named silent
+SIM_SILENCE_MARGIN = 5.0
 #: The progress line: redrawn in place every TTY_PERIOD s on a terminal; elsewhere (a log, a
 #: pipe) written as a whole line when the phase or passage changes, and every LOG_PERIOD s.
 TTY_PERIOD, LOG_PERIOD = 0.5, 10.0
@@ -109,6 +114,8 @@ class Progress:
     failure: str = ""
     sim_ended: bool = False  # the sim holds the last state of the run (it ends it itself)
     held_step: int | None = None  # the step of the state the sim said it holds (run ended, paused, arms held)
+    holding: bool = False  # the sim's last word: it holds its state (it is not advancing time)
+    sim_heard_at: float | None = None  # monotonic time of the sim's last /sim/status
     last_print: float = field(default=0.0)
     shown: tuple[str, str] = ("", "")  # the phase and passage of the last line written
     open_line: bool = False  # a line redrawn in place is on the terminal, not yet ended
@@ -149,6 +156,30 @@ def node_environment(domain: int | None) -> dict[str, str]:
     return env
 
 
+def interrupt(node: NodeProcess) -> None:
+    """SIGINT to the node's process group, then SIGCONT (a stopped process acts on it then)."""
+    for signum in (signal.SIGINT, signal.SIGCONT):
+        try:
+            os.killpg(node.process.pid, signum)
+        except ProcessLookupError:
+            return
+
+
+def stopped_groups(processes: list[NodeProcess]) -> list[str]:
+    """The nodes with a stopped process in their group (SIGSTOP, a debugger: state T in /proc)."""
+    groups = {node.process.pid: node.name for node in processes if node.process.poll() is None}
+    stopped = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        state, group = fields[0], int(fields[2])  # stat fields 3 (state) and 5 (process group)
+        if state in ("T", "t") and group in groups:
+            stopped.add(groups[group])
+    return sorted(stopped)
+
+
 class Launcher:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
@@ -176,12 +207,13 @@ class Launcher:
         return None
 
     def stop(self, names: list[str] | None = None) -> None:
-        """SIGINT the nodes (all, in reverse start order, or ``names``), then wait, then SIGKILL
-        those still running after STOP_TIMEOUT (named on stderr)."""
+        """SIGINT the nodes (all, in reverse start order, or ``names``; then SIGCONT, so that a
+        stopped one acts on it), then wait, then SIGKILL those still running after STOP_TIMEOUT
+        (named on stderr)."""
         chosen = [n for n in reversed(self.processes) if names is None or n.name in names]
         for node in chosen:
             if node.process.poll() is None:
-                os.killpg(node.process.pid, signal.SIGINT)
+                interrupt(node)
         deadline = time.monotonic() + STOP_TIMEOUT
         for node in chosen:
             try:
@@ -226,9 +258,11 @@ class Launcher:
                 self.start(name, params_file)
             end = self.watch(monitor, params)
         except Interrupted:
+            for signum in STOP_SIGNALS:  # the stop below is bounded; a second Ctrl-C would cut it short
+                signal.signal(signum, signal.SIG_IGN)
             self.end_progress_line()
             print("cell: interrupted; stopping every node", file=sys.stderr)
-            self.finish_recording(monitor, pause=True)
+            self.finish_recording(monitor, hold=True)
             self.stop()
             end, self.failure = RunEnd.INTERRUPTED, "Ctrl-C, SIGTERM or SIGHUP to the launcher"
         except ArmsCellError as exc:
@@ -285,51 +319,65 @@ class Launcher:
             rclpy.spin_once(monitor, timeout_sec=0.1)
             self.show_progress(monitor)
             dead = self.dead()
-            if dead is not None:
+            fault = (f"node '{dead.name}' ended with exit code {dead.process.returncode}" if dead is not None
+                     else self.sim_silence(params))
+            if fault:
                 self.end_progress_line()
-                self.failure = f"node '{dead.name}' ended with exit code {dead.process.returncode}"
-                print(f"cell: {self.failure}; stopping the others. Its last lines:\n{dead.tail()}", file=sys.stderr)
-                self.await_safe_stop(monitor, params)
-                self.finish_recording(monitor, pause=False)
+                stopped = stopped_groups(self.processes)
+                self.failure = fault + (f"; stopped (SIGSTOP): {', '.join(stopped)}" if stopped else "")
+                tail = f" Its last lines:\n{dead.tail()}" if dead is not None else ""
+                print(f"cell: {self.failure}; stopping the others.{tail}", file=sys.stderr)
+                self.finish_recording(monitor, hold=True)
                 self.stop()
-                refused = dead.process.returncode == ExitCode.BAD_CONFIGURATION
+                refused = dead is not None and dead.process.returncode == ExitCode.BAD_CONFIGURATION
                 return RunEnd.NODE_REFUSED if refused else RunEnd.NODE_FAILED
             if self.progress.sim_ended:
                 self.end_progress_line()
-                self.finish_recording(monitor, pause=True)
+                self.finish_recording(monitor, hold=False)
                 self.stop()
                 return RunEnd.FINISHED
             if max_wall and time.monotonic() - start > max_wall:
                 self.end_progress_line()
                 self.failure = f"no end after {max_wall:.0f} s of wall time (--timeout)"
                 print(f"cell: {self.failure}; stopping", file=sys.stderr)
-                self.finish_recording(monitor, pause=True)
+                self.finish_recording(monitor, hold=True)
                 self.stop()
                 return RunEnd.WALL_TIMEOUT
 
-    def await_safe_stop(self, monitor, params: CellParams) -> None:
-        """Give the sim the time to notice the silence and hold the arms (then it exits),
-        hearing what it says meanwhile (the state it holds)."""
+    def sim_silence(self, params: CellParams) -> str:
+        """Why the sim is deemed silent ("" while it is not): it holds no state, yet has said
+        nothing for lockstep.timeout (its own wait for a silent node) + SIM_SILENCE_MARGIN +
+        three of its status periods in wall time (sim.marker_period over its real-time factor)."""
+        p = self.progress
+        if p.sim_heard_at is None or p.holding:
+            return ""
+        rtf = float(p.rtf) if p.rtf != "?" else 0.0
+        status_wall = params.sim.marker_period / max(rtf, 1e-3)
+        limit = params.lockstep.timeout + SIM_SILENCE_MARGIN + 3.0 * status_wall
+        silent_for = time.monotonic() - p.sim_heard_at
+        if silent_for <= limit:
+            return ""
+        return f"node 'sim' is silent: no {topics.SIM_STATUS.name} for {silent_for:.1f} s"
+
+    def finish_recording(self, monitor, hold: bool) -> None:
+        """End the recording. With ``hold`` (the run did not reach its end) the sim first stops
+        the arms safely: SIGINT (mid-run it brakes and holds the arms, says so and exits; before
+        time starts it ends at once), heard until it has exited, at most STOP_TIMEOUT. Then the
+        recorder is stopped: on SIGINT it records until the bag holds the sim's final period
+        (arms_cell.nodes.recorder) and closes the bag."""
         import rclpy
 
-        sim = next(n for n in self.processes if n.name == "sim")
-        deadline = time.monotonic() + params.lockstep.timeout + 10.0
-        while sim.process.poll() is None:
-            if time.monotonic() > deadline:
-                return
-            rclpy.spin_once(monitor, timeout_sec=0.1)
+        sim = next((n for n in self.processes if n.name == "sim"), None)
+        if hold and sim is not None and sim.process.poll() is None:
+            interrupt(sim)
+            deadline = time.monotonic() + STOP_TIMEOUT
+            while sim.process.poll() is None and time.monotonic() < deadline:
+                rclpy.spin_once(monitor, timeout_sec=0.1)
         rclpy.spin_once(monitor, timeout_sec=0.0)
-        if sim.process.returncode == ExitCode.NODE_FAILED:
-            held = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
-            print("cell: the sim stopped the arms safely:\n" + "\n".join(held), file=sys.stderr)
-            self.failure += "".join(f"; {line.split(']: ', 1)[-1]}" for line in held if "silent" in line)
-
-    def finish_recording(self, monitor, pause: bool) -> None:
-        """Pause the sim (so time stops), then stop the recorder: on SIGINT it records until the
-        bag holds the sim's final period (arms_cell.nodes.recorder) and closes the bag."""
-        if pause and any(n.name == "sim" and n.process.poll() is None for n in self.processes):
-            monitor.pause_sim()
-            monitor.hear_holding(HOLDING_WAIT)
+        if sim is not None and sim.process.poll() == ExitCode.NODE_FAILED:
+            said = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
+            print("cell: the sim stopped the arms safely:\n" + "\n".join(said), file=sys.stderr)
+            self.failure += "".join(f"; {line.split(']: ', 1)[-1]}" for line in said if "silent" in line)
         self.stop(["recorder"])
 
     def show_progress(self, monitor) -> None:

@@ -3,71 +3,20 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import signal
-import struct
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap.stream_reader import StreamReader
-from mcap_ros2.reader import read_ros2_messages
 
 from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, overlay
+from cell_runs import count_with_three_readers, processes_of, start_cell, wait_for_log
 from sim_probe import SimProbe
 from waiting import wait_until
-
-#: A short lockstep timeout, for the test that silences a node on purpose (a loaded machine can
-#: stall a node for a second, so the tests that expect no fault keep the default 10 s).
-SILENCE_TIMEOUT = dict(QUICK_MOVES, **{"lockstep.timeout": 3.0, "lockstep.hold_time": 0.3})
-
-
-def start_cell(out: Path, config: Path, domain: int) -> subprocess.Popen:
-    return subprocess.Popen(["cell", "--experiment", "2", "--out", str(out), "--params-file", str(config),
-                             "--domain", str(domain)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def wait_for_log(path: Path, text: str, timeout: float = 120.0) -> None:
-    wait_until(lambda: path.exists() and text in path.read_text(errors="replace"), timeout,
-               f"'{text}' in {path}", interval=0.05)
-
-
-def processes_of(out: Path) -> list[str]:
-    found = subprocess.run(["pgrep", "-af", str(out)], capture_output=True, text=True).stdout
-    return [line for line in found.splitlines() if "pgrep" not in line]
-
-
-def kill_mid_run(out: Path, config: Path, domain: int, node: str, once: str) -> tuple[int, str]:
-    """A cell whose ``node`` is killed (SIGKILL) once the supervisor's log says ``once``: the
-    launcher's exit status and stderr."""
-    launcher = start_cell(out, config, domain)
-    try:
-        wait_for_log(out / "logs" / "supervisor.log", once)
-        victim = [line for line in processes_of(out) if f"lib/arms_cell/{node}" in line]
-        assert victim, processes_of(out)
-        os.kill(int(victim[0].split()[0]), signal.SIGKILL)
-        _, stderr = launcher.communicate(timeout=120)
-    finally:
-        if launcher.poll() is None:
-            launcher.kill()
-    return launcher.returncode, stderr
-
-
-def assert_valid_bag(bag: Path) -> int:
-    with open(next(bag.glob("*.mcap")), "rb") as stream:
-        assert make_reader(stream).get_summary() is not None, "the bag is not indexed"
-    from rosbags.highlevel import AnyReader
-
-    with AnyReader([bag]) as reader:
-        return sum(1 for c, _, raw in reader.messages() if reader.deserialize(raw, c.msgtype) is not None)
-
 
 @pytest.mark.integration
 @pytest.mark.parametrize(
@@ -159,45 +108,6 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
 
 
 @pytest.mark.integration
-def test_a_killed_controller_is_named_the_arms_held_and_the_bag_readable(tmp_path) -> None:
-    out = tmp_path / "run"
-    code, stderr = kill_mid_run(out, overlay(tmp_path, SILENCE_TIMEOUT), 92, "cutting_controller", "cut, passage 1")
-    assert code == 3, stderr
-    assert "node 'cutting_controller' ended with exit code -9" in stderr
-    assert "silent: cutting_controller" in stderr and "arms held" in stderr
-    assert not processes_of(out)
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["outcome"] == "failed" and summary["steps"] == summary["sim_steps"] > 0
-    assert summary["failure"].startswith("node 'cutting_controller' ended with exit code -9")
-    assert "silent: cutting_controller" in summary["failure"]
-    assert assert_valid_bag(out / "bag") > 0
-    last = [m.message for m in read_bag(out / "bag", topics.CUTTING_JOINTS.name)][-1]
-    assert max(abs(v) for v in last.velocity) < 0.05
-
-
-@pytest.mark.integration
-def test_a_killed_recorders_bag_is_repaired_into_one_that_every_reader_opens(tmp_path) -> None:
-    out = tmp_path / "run"
-    code, stderr = kill_mid_run(out, overlay(tmp_path, SILENCE_TIMEOUT), 99, "recorder", "approach, passage 1")
-    assert code == 3, stderr
-    assert "node 'recorder' ended with exit code -9" in stderr and not processes_of(out)
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["outcome"] == "failed" and summary["failure"].startswith("node 'recorder' ended")
-    with open(next((out / "bag").glob("*.mcap")), "rb") as stream, pytest.raises((McapError, struct.error)):
-        for _ in StreamReader(stream, validate_crcs=True).records:  # mcap's own reader: it stops at the cut chunk
-            pass
-    result = subprocess.run(["bag", "repair", str(out / "bag"), "--out", str(tmp_path / "repaired")],
-                            capture_output=True, text=True, timeout=120)
-    assert result.returncode == 0 and "was damaged" in result.stdout, result.stdout + result.stderr
-    readable = assert_valid_bag(tmp_path / "repaired")  # indexed, and rosbags decodes every message
-    assert readable == sum(1 for _ in read_bag(tmp_path / "repaired")) > 0
-    assert sum(1 for _ in read_ros2_messages(str(next((tmp_path / "repaired").glob("*.mcap"))))) == readable
-    # every period up to what the recorder had finished: the ground truth of each step once
-    steps = [int(m.message.data[0]) for m in read_bag(tmp_path / "repaired", topics.GROUND_TRUTH.name)]
-    assert steps == list(range(len(steps)))
-
-
-@pytest.mark.integration
 def test_ctrl_c_during_the_start_up_stops_everything_and_says_so_in_the_summary(tmp_path) -> None:
     out = tmp_path / "run"
     launcher = start_cell(out, overlay(tmp_path, QUICK_MOVES), domain=63)
@@ -224,7 +134,7 @@ def test_sigterm_or_sighup_stops_everything_as_ctrl_c_does_and_leaves_a_valid_ba
     assert launcher.returncode == 130, stderr
     assert "did not end within" not in stderr  # every node ended on its SIGINT, none was killed
     assert not processes_of(out), processes_of(out)
-    assert assert_valid_bag(out / "bag") > 0
+    assert count_with_three_readers(out / "bag") > 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["outcome"] == "interrupted" and summary["steps"] == summary["sim_steps"] > 0
 
@@ -241,7 +151,7 @@ def test_a_killed_launcher_leaves_no_node_running_the_arms_held_and_the_bag_clos
     sim_log = (out / "logs" / "sim.log").read_text()
     assert "the launcher is gone" in sim_log and "arms held" in sim_log
     assert "the bag holds the sim's final period" in (out / "logs" / "recorder.log").read_text()
-    assert assert_valid_bag(out / "bag") > 0
+    assert count_with_three_readers(out / "bag") > 0
     for arm in ("cutting_arm", "pulling_arm"):
         last = [m.message for m in read_bag(out / "bag", topics.ARM_JOINTS[arm].name)][-1]
         assert max(abs(v) for v in last.velocity) < 1e-3, arm

@@ -72,6 +72,38 @@ def test_a_node_that_ignores_sigint_is_killed_after_the_stop_timeout_and_named(
 
 
 @pytest.mark.integration
+def test_a_stopped_node_is_named_and_ends_on_the_stop_without_a_kill(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    launcher, (vision, supervisor) = started(tmp_path, monkeypatch, {"vision": SLEEPER, "supervisor": SLEEPER})
+    wait_until(lambda: all("ready" in node.log.read_text() for node in (vision, supervisor)), 60,
+               "both children to be ready")
+    assert launch.stopped_groups(launcher.processes) == []
+    os.kill(supervisor.process.pid, signal.SIGSTOP)
+    wait_until(lambda: launch.stopped_groups(launcher.processes) == ["supervisor"], 10, "the stop to show in /proc")
+    launcher.stop()
+    assert supervisor.process.returncode == vision.process.returncode == -signal.SIGINT  # SIGCONT let it act on it
+    assert "did not end within" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("heard_ago, holding, rtf, silent", [
+    (None, False, "?", False),  # nothing heard yet: the start is not the sim's silence
+    (100.0, True, "0.3", False),  # it holds its state: silence is expected
+    (5.0, False, "0.3", False),  # within lockstep.timeout + the margin
+    (100.0, False, "0.3", True),
+    (100.0, False, "0.0001", False),  # a very slow sim: three of its status periods are longer
+])
+def test_the_sim_is_named_silent_only_when_it_holds_nothing_and_says_nothing_beyond_its_bound(
+        heard_ago: float | None, holding: bool, rtf: str, silent: bool) -> None:
+    launcher = launch.Launcher(argparse.Namespace(out=Path("unused"), domain=None))
+    launcher.progress.sim_heard_at = None if heard_ago is None else launch.time.monotonic() - heard_ago
+    launcher.progress.holding, launcher.progress.rtf = holding, rtf
+    said = launcher.sim_silence(CellParams())
+    assert bool(said) is silent, said
+    if silent:
+        assert said.startswith("node 'sim' is silent: no /sim/status for 100.")
+
+
+@pytest.mark.integration
 def test_a_failed_run_exits_1_with_its_reason(tmp_path: Path) -> None:
     """A guide line must come within 10 ms of sim time: sooner or later one does not, and the
     supervisor fails the run."""

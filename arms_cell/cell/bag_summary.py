@@ -21,7 +21,7 @@ from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.arrays import points_of_cloud, points_of_path
 from arms_cell.interfaces.ground_truth import GroundTruth
-from arms_cell.interfaces.stamps import step_of_stamp
+from arms_cell.interfaces.stamps import STEP_CARRYING_TOPICS, step_of_message, step_of_stamp
 from arms_cell.model.arms import load_arm
 from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, initial_tick
 from arms_cell.vision.camera import Camera
@@ -36,10 +36,9 @@ def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], dict[int,
         msg = message.message
         if message.topic == topics.SUPERVISOR_STATE.name:
             states[step_of_stamp(msg.header.stamp, dt)] = msg
-        elif message.topic in (topics.SEGMENT.name, topics.GROUND_TRUTH.name):
-            streams[message.topic][int(msg.data[0])] = list(msg.data)
         else:
-            streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg
+            carried = message.topic in STEP_CARRYING_TOPICS
+            streams[message.topic][step_of_message(message.topic, msg, dt)] = list(msg.data) if carried else msg
     return streams, states
 
 

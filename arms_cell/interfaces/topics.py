@@ -64,11 +64,15 @@ SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on eve
                    "muscle (passage, depth), one status per event, stamped with the state after it")
 SIM_STATUS = Topic("/sim/status", "diagnostic_msgs/msg/DiagnosticArray", "10 Hz",
                    "step, links, damage, clamps, real-time factor, rejected commands; message 'running', "
-                   "or at once when the sim stops advancing: 'run ended', 'paused' or 'arms held' (its last state)")
+                   "or at once when the sim stops advancing: 'run ended', 'paused' or 'arms held' (its last state), "
+                   "'stopping the arms' as a safe stop begins")
 #: /sim/status's message once the run is over (the sim ended it and holds the last state).
 RUN_ENDED = "run ended"
 #: /sim/status's message when the sim is paused (by /sim/pause) before the run's end.
 PAUSED = "paused"
+#: /sim/status's message as a safe stop begins: the sim brakes and holds the arms (the states
+#: of the hold follow, then ARMS_HELD).
+STOPPING_ARMS = "stopping the arms"
 #: /sim/status's message after a safe stop: the arms are held, the sim exits.
 ARMS_HELD = "arms held"
 #: The messages of a /sim/status that says the sim holds its state: its step is the last one.
@@ -113,15 +117,21 @@ ARM_DESCRIPTIONS = {"cutting_arm": CUTTING_DESCRIPTION, "pulling_arm": PULLING_D
 #: can be one-sided for a few seconds on a loaded machine, and a message sent meanwhile would
 #: be lost to the bag).
 RECORDER_HEARS = "/recorder/hears"
+#: Not recorded: the step through which the bag holds every per-period topic (std_msgs/Int64,
+#: latched), said every arms_cell.nodes.recorder.RECORDED_WORD_EVERY periods; the sim runs at
+#: most arms_cell.nodes.qos.RECORDER_SLACK periods ahead of it (what the writers still hold for
+#: a recorder that lags), and names the recorder when it stays behind.
+RECORDER_RECORDED = "/recorder/recorded"
 
 #: The sim node's services (std_srvs).
 RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state
 PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes
 
 #: The topics every state and its answers put on the wire, one message per period each,
-#: stamped with the state's time (/sim/ground_truth and /supervisor/segment carry its step).
-PER_PERIOD_TOPICS = (CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, WRENCH, GROUND_TRUTH,
-                     CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, SEGMENT)
+#: stamped with the state's time (/sim/ground_truth and /supervisor/segment carry its step):
+#: the sim's, then the other nodes' answers (which a safe stop's hold does not wait for).
+STATE_TOPICS = (CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, WRENCH, GROUND_TRUTH)
+PER_PERIOD_TOPICS = (*STATE_TOPICS, CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, SEGMENT)
 
 #: Message type (pkg/msg/Type) of every topic of the cell, by name.
 TOPIC_TYPES = {topic.name: topic.msg_type for topic in ALL_TOPICS}

@@ -25,6 +25,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from std_msgs.msg import Float64MultiArray
 
@@ -34,7 +35,7 @@ from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
-from arms_cell.nodes.lifeline import accept_stop_signals, watch_launcher
+from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
 from arms_cell.nodes.qos import qos_of
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
 
@@ -49,8 +50,9 @@ def message_class(msg_type: str) -> type:
 def ros_initialised(args: list[str] | None) -> Iterator[None]:
     """``rclpy.init`` for the body, ``rclpy.try_shutdown`` after it: the ``with
     rclpy.init(args=args):`` of demo_nodes_py on rclpy releases whose init is no context
-    manager (Jazzy's 7.1)."""
-    rclpy.init(args=args)
+    manager (Jazzy's 7.1). rclpy's own signal handlers are not installed: the node's are
+    (:func:`run_node`)."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         yield
     finally:
@@ -61,13 +63,25 @@ def run_node(name: str, factory: Callable[[], DrainingNode], args: list[str] | N
     """Build the node and spin its lean loop until Ctrl-C or shutdown (demo_nodes_py's ``main()``).
 
     A bad configuration exits 2 with the message on stderr; a node that raises
-    ``SystemExit(code)`` exits with that code.
+    ``SystemExit(code)`` exits with that code. A stop signal (SIGINT, SIGTERM, SIGHUP) goes to
+    the node's :meth:`DrainingNode.on_stop_signal` (before the node exists: Ctrl-C's
+    KeyboardInterrupt).
     """
     code = ExitCode.OK
+    built: list[DrainingNode] = []
+
+    def on_stop_signal(signum: int, frame: Any) -> None:
+        if not built:
+            raise KeyboardInterrupt
+        built[0].on_stop_signal(signal.Signals(signum).name)
+
     accept_stop_signals()
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, on_stop_signal)
     try:
         with ros_initialised(args):
             node = factory()
+            built.append(node)
             watch_launcher(node.on_launcher_gone)
             try:
                 node.spin()
@@ -386,8 +400,13 @@ class DrainingNode(Node):
     def on_launcher_gone(self) -> None:
         """The launcher that started this node has ended (called from the lifeline's thread):
         end as on Ctrl-C."""
-        self.get_logger().warning("the launcher is gone; ending")
+        self.get_logger().warning("the launcher is gone; stopping as on Ctrl-C")
         os.kill(os.getpid(), signal.SIGINT)
+
+    def on_stop_signal(self, name: str) -> None:
+        """A stop signal (``name``: SIGINT, SIGTERM, SIGHUP) reached the node, in its main
+        thread: end at once, as on Ctrl-C."""
+        raise KeyboardInterrupt
 
     def process(self) -> None:
         """Act on what has arrived."""

@@ -1,4 +1,4 @@
-"""The launcher's own node: listens to the supervisor and the sim, and pauses the sim."""
+"""The launcher's own node: listens to the supervisor and the sim."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from std_srvs.srv import SetBool
 
 from arms_cell.interfaces import topics
 from arms_cell.nodes.qos import qos_of
@@ -21,7 +20,6 @@ class Monitor(Node):
         self.create_subscription(DiagnosticArray, topics.SUPERVISOR_STATE.name, self.on_supervisor,
                                  qos_of(topics.SUPERVISOR_STATE.name))
         self.create_subscription(DiagnosticArray, topics.SIM_STATUS.name, self.on_sim, qos_of(topics.SIM_STATUS.name))
-        self.pause = self.create_client(SetBool, topics.PAUSE_SERVICE)
 
     @staticmethod
     def _values(msg: DiagnosticArray) -> dict[str, str]:
@@ -37,7 +35,9 @@ class Monitor(Node):
         values = self._values(msg)
         message = msg.status[0].message if msg.status else ""
         self.progress.sim_ended = message == topics.RUN_ENDED
-        if message in topics.HOLDING:
+        self.progress.holding = message in topics.HOLDING
+        self.progress.sim_heard_at = time.monotonic()
+        if self.progress.holding:
             self.progress.held_step = int(values["step"])
         self.progress.links_intact = values.get("links_intact", "?")
         self.progress.sim_time = values.get("sim_time_s", "0")
@@ -52,21 +52,3 @@ class Monitor(Node):
             if seen or time.monotonic() >= deadline:
                 return seen
             time.sleep(0.05)
-
-    def hear_holding(self, wait: float) -> None:
-        """Spin (at most ``wait`` s) until the sim has said which state it holds."""
-        import rclpy
-
-        deadline = time.monotonic() + wait
-        while self.progress.held_step is None and time.monotonic() < deadline:
-            rclpy.spin_once(self, timeout_sec=0.05)
-
-    def pause_sim(self, timeout: float = 5.0) -> str:
-        """Ask the sim to stop advancing time; returns its answer ('paused at step N')."""
-        import rclpy
-
-        if not self.pause.wait_for_service(timeout_sec=timeout):
-            return "sim pause service not available"
-        future = self.pause.call_async(SetBool.Request(data=True))
-        rclpy.spin_until_future_complete(self, future, timeout_sec=timeout)
-        return future.result().message if future.done() and future.result() else "no answer"

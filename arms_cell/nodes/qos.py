@@ -24,6 +24,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from arms_cell.interfaces import topics
 
 LOCKSTEP_DEPTH = 1000
+#: Periods the sim may run ahead of the recorder's word on /recorder/recorded: with a safe
+#: stop's hold after them (lockstep.hold_time, 500 periods at the defaults) they stay within
+#: the LOCKSTEP_DEPTH messages a writer keeps for a reader that has not taken them.
+RECORDER_SLACK = 400
 
 #: The topics a node waits on before it answers a state.
 LOCKSTEP_TOPICS = frozenset(t.name for t in (
@@ -35,9 +39,9 @@ LOCKSTEP_TOPICS = frozenset(t.name for t in (
 IMAGE_DEPTH = 30
 IMAGE_TOPICS = frozenset(t.name for t in (topics.COLOR_IMAGE, topics.DEPTH_IMAGE))
 
-#: Published once, kept for late readers.
+#: Published once (or a value of which only the last counts), kept for late readers.
 LATCHED_TOPICS = frozenset([*(t.name for t in (topics.TF_STATIC, *topics.ARM_DESCRIPTIONS.values())),
-                            topics.RECORDER_HEARS])
+                            topics.RECORDER_HEARS, topics.RECORDER_RECORDED])
 
 
 def qos_of(topic: str, depth: int = LOCKSTEP_DEPTH) -> QoSProfile:

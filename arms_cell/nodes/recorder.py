@@ -24,10 +24,15 @@ Then, once it hears every node of ``lockstep.wait_for_nodes`` and the sim (they 
 of the graph: it has discovered their processes), it publishes their names once on
 ``/recorder/hears`` (latched); the sim starts time only after that.
 
-Stop: SIGINT or SIGTERM stop the spinning; the recorder then records until the bag holds the
+Flow: after each burst, every RECORDED_WORD_EVERY periods, the node says on
+``/recorder/recorded`` (latched) the step through which the bag holds every per-period topic;
+the sim keeps within ``qos.RECORDER_SLACK`` periods of that word.
+
+Stop: SIGINT, SIGTERM or SIGHUP stop the spinning; the recorder then records until the bag holds the
 sim's final period: the sim has said on /sim/status that it holds its state (the run's end, a
-pause, a safe stop: ``topics.HOLDING``) and every per-period topic (``topics.PER_PERIOD_TOPICS``)
-still published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
+pause, a safe stop: ``topics.HOLDING``; while it brakes and holds the arms it says
+``topics.STOPPING_ARMS``, and the recorder waits for the hold's end) and every per-period topic (``topics.PER_PERIOD_TOPICS``;
+after a safe stop the sim's own, ``topics.STATE_TOPICS``) still published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
 logs each topic missing with its last stamp; a sim that died without a word leaves the quiet
 rule (no message for DRAIN_QUIET_S). Then the bag is closed (summary and metadata.yaml) and
 the process exits with code 0. The ``/recorder/stop`` service (std_srvs/srv/Trigger) closes the
@@ -53,7 +58,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import Float64MultiArray, Int64, String
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
@@ -62,10 +67,10 @@ from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics as cell_topics
-from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
+from arms_cell.interfaces.stamps import NS_PER_S, STEP_CARRYING_TOPICS, ns_of_step, step_of_message, step_of_ns
 from arms_cell.interfaces.topics import TOPIC_TYPES
 from arms_cell.nodes.base import LeanLoop, message_class
-from arms_cell.nodes.lifeline import accept_stop_signals, watch_launcher
+from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.qos import LOCKSTEP_DEPTH, qos_of
 
@@ -75,7 +80,11 @@ READY_FILE = ".ready"
 BATCH_S = 0.005  # messages gather this long between takes: fewer wake-ups, off the lockstep's path
 DRAIN_QUIET_S = 0.2  # after a signal, with no word of the sim's end: empty after this long without data
 HEARING_PERIOD = 0.05  # s between two looks for the nodes of the run before saying all are heard
+#: Periods between two words on /recorder/recorded (fewer than qos.RECORDER_SLACK: the sim
+#: never waits for a recorder that keeps up)
+RECORDED_WORD_EVERY = 100
 DRAIN_MAX_S = 3.0  # the drain ends after this long in any case (ros2 launch escalates at 5 s)
+DRAIN_HOLD_MAX_S = 20.0  # ... but while the sim brakes and holds the arms, this long (a bounded hold)
 
 
 
@@ -113,6 +122,9 @@ class Recorder(Node):
                 self._subscribe(name, cls, params.qos_depth)
             self.create_service(Trigger, STOP_SERVICE, self._on_stop)
             self._hears = self.create_publisher(String, cell_topics.RECORDER_HEARS, qos_of(cell_topics.RECORDER_HEARS))
+            self._recorded = self.create_publisher(Int64, cell_topics.RECORDER_RECORDED,
+                                                   qos_of(cell_topics.RECORDER_RECORDED))
+            self._said_through: int | None = None
             self._awaited = (set(cell.lockstep.wait_for_nodes) | {"sim"}) - {NODE_NAME}
             self._listening = self.create_timer(HEARING_PERIOD, self._say_when_every_node_is_heard,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time: it
@@ -145,6 +157,19 @@ class Recorder(Node):
         else:
             self.get_logger().info(f"does not hear yet: {', '.join(unheard)}", throttle_duration_sec=5.0)
 
+    def say_recorded(self) -> None:
+        """After each burst: the step through which the bag holds every per-period topic on
+        /recorder/recorded, once it has moved RECORDED_WORD_EVERY periods on (or back: a reset)."""
+        stamps = [self.stamp_of(topic.name, data) for topic in cell_topics.PER_PERIOD_TOPICS
+                  if (data := self.last.get(topic.name)) is not None]
+        if not stamps:
+            return
+        through = step_of_ns(min(stamps), self.dt)
+        said = self._said_through
+        if said is None or through >= said + RECORDED_WORD_EVERY or through < said:
+            self._recorded.publish(Int64(data=through))
+            self._said_through = through
+
     def _on_stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.message = self.close()
         response.success = True
@@ -153,45 +178,51 @@ class Recorder(Node):
 
     def drain(self) -> None:
         """Record what is still coming until the bag holds the sim's final period (at most
-        DRAIN_MAX_S; the topics still missing then are logged), or, without word of the sim's
-        end, until quiet for DRAIN_QUIET_S."""
-        deadline = time.monotonic() + DRAIN_MAX_S
-        final = self.holding_stamp()
-        while not self._writer.closed and time.monotonic() < deadline:
-            came = self.loop.wait(DRAIN_QUIET_S if final is None else BATCH_S)
-            if came:
+        DRAIN_MAX_S, or DRAIN_HOLD_MAX_S while the sim says it is stopping the arms; the topics
+        still missing then are logged), or, without word of the sim's end, until quiet for
+        DRAIN_QUIET_S."""
+        start, final = time.monotonic(), None
+        while not self._writer.closed:
+            word = self.sim_word()
+            final = word if word is not None and word[1] in cell_topics.HOLDING else None
+            if final is not None and not self.missing_at(*final):
+                self.get_logger().info(f"the bag holds the sim's final period (t = {final[0] / NS_PER_S:.3f} s)")
+                return
+            stopping = word is not None and word[1] == cell_topics.STOPPING_ARMS
+            if time.monotonic() - start >= (DRAIN_HOLD_MAX_S if stopping else DRAIN_MAX_S):
+                break
+            if self.loop.wait(DRAIN_QUIET_S if final is None and not stopping else BATCH_S):
                 self.loop.take_all()
-                final = self.holding_stamp()
-            if final is None and not came:
+            elif final is None and not stopping:
                 self.get_logger().warning("the sim did not say which state it holds; the bag ends with the "
                                           "last message received")
                 return
-            if final is not None and not self.missing_at(final):
-                self.get_logger().info(f"the bag holds the sim's final period (t = {final / NS_PER_S:.3f} s)")
-                return
         if final is not None:
             missing = ", ".join(f"{topic} (last stamp {'none' if ns is None else f'{ns / NS_PER_S:.3f} s'})"
-                                for topic, ns in self.missing_at(final).items())
-            self.get_logger().warning(f"the bag lacks the sim's final period (t = {final / NS_PER_S:.3f} s) "
-                                      f"after {DRAIN_MAX_S:g} s: missing {missing}")
+                                for topic, ns in self.missing_at(*final).items())
+            self.get_logger().warning(f"the bag lacks the sim's final period (t = {final[0] / NS_PER_S:.3f} s) "
+                                      f"after {time.monotonic() - start:.1f} s: missing {missing}")
 
-    def holding_stamp(self) -> int | None:
-        """The stamp (ns) of the state the sim holds, if its last /sim/status says it holds one."""
+    def sim_word(self) -> tuple[int, str] | None:
+        """The sim's last /sim/status: its stamp (ns) and its message ('running', one of
+        ``topics.HOLDING``, or ``topics.STOPPING_ARMS``)."""
         data = self.last.get(cell_topics.SIM_STATUS.name)
         if data is None:
             return None
         status = deserialize_message(data, DiagnosticArray)
-        if not status.status or status.status[0].message not in cell_topics.HOLDING:
+        if not status.status:
             return None
-        return status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec
+        return status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec, status.status[0].message
 
-    def missing_at(self, final_ns: int) -> dict[str, int | None]:
+    def missing_at(self, final_ns: int, word: str) -> dict[str, int | None]:
         """The per-period topics recorded and still published whose last message is older than
         the state stamped ``final_ns``, each with its last stamp (ns; None: no message yet). A
         topic whose publishers have all gone sends nothing more (a reliable writer's undelivered
-        messages end with it)."""
+        messages end with it). After a safe stop (``word`` 'arms held') only the sim's own: the
+        hold needs no answer, and a node waiting for a dead one gives none."""
         missing: dict[str, int | None] = {}
-        for topic in (t.name for t in cell_topics.PER_PERIOD_TOPICS):
+        period_topics = cell_topics.STATE_TOPICS if word == cell_topics.ARMS_HELD else cell_topics.PER_PERIOD_TOPICS
+        for topic in (t.name for t in period_topics):
             if topic not in self.recorded or not self.count_publishers(topic):
                 continue
             data = self.last.get(topic)
@@ -202,8 +233,8 @@ class Recorder(Node):
 
     def stamp_of(self, topic: str, data: bytes) -> int:
         """The state a per-period message belongs to (ns): its stamp, or the step it carries."""
-        if topic in (cell_topics.GROUND_TRUTH.name, cell_topics.SEGMENT.name):
-            return ns_of_step(int(deserialize_message(data, Float64MultiArray).data[0]), self.dt)
+        if topic in STEP_CARRYING_TOPICS:
+            return ns_of_step(step_of_message(topic, deserialize_message(data, Float64MultiArray), self.dt), self.dt)
         return leading_stamp_ns(data)
 
     def close(self) -> str:
@@ -229,7 +260,7 @@ def main(args: list[str] | None = None) -> int:
     """Run the recorder until SIGINT, SIGTERM or ``/recorder/stop``; 0 on a clean stop."""
     stop = threading.Event()
     accept_stop_signals()
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in STOP_SIGNALS:
         signal.signal(signum, lambda *_: stop.set())
     watch_launcher(stop.set)  # a launcher's death stops the recording as a signal does
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -237,7 +268,7 @@ def main(args: list[str] | None = None) -> int:
     try:
         recorder = Recorder(stop)
         try:
-            recorder.loop.spin(lambda: None, stop.is_set)
+            recorder.loop.spin(recorder.say_recorded, stop.is_set)
             recorder.drain()
         finally:
             recorder.get_logger().info(recorder.loop.counters.line())

@@ -13,6 +13,8 @@ silent node, and ends the node with exit code 3. A malformed command (wrong leng
 non-finite, or stamped for a state no coming period answers) is rejected with a log line and
 never integrated. Whenever it stops advancing (the run's end, a pause, a safe stop) it says so
 at once on /sim/status ('run ended', 'paused', 'arms held'), stamped with the state it holds.
+A stop signal (SIGINT, SIGTERM, SIGHUP; the launcher's end) mid-run stops the arms safely too,
+then the node exits 3; before time starts or after the run's end it ends the node at once.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Int64, String
 from std_srvs.srv import SetBool, Trigger
 
 from arms_cell.cell.lockstep import CommandGate, RateLimitedLog
@@ -37,7 +39,7 @@ from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.publications import SimPublications, sim_status, wire
-from arms_cell.nodes.qos import qos_of
+from arms_cell.nodes.qos import RECORDER_SLACK, qos_of
 from arms_cell.sim.scene import Scene
 
 #: s the sim waits, after a safe stop, for its last messages to be acknowledged before it exits
@@ -63,15 +65,20 @@ class SimNode(DrainingNode):
             for arm in self.arm_names}
         self.decisions, self.decision_input = follow_supervisor(self, self.params)
         self.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
-        self.recorder_hears = "recorder" not in self.params.lockstep.wait_for_nodes  # no recorder: nothing to wait for
+        recorded = "recorder" in self.params.lockstep.wait_for_nodes
+        self.recorder_hears = not recorded  # no recorder: nothing to wait for
         self.create_subscription(String, topics.RECORDER_HEARS, self.on_recorder_hears, qos_of(topics.RECORDER_HEARS))
+        self.recorded_through = -1  # the recorder's last word: the bag holds every period through this step
+        self.recorder_input = (self.subscribe(Int64, topics.RECORDER_RECORDED, self.on_recorded)
+                               if recorded else None)
         self.create_service(SetBool, topics.PAUSE_SERVICE, self.on_pause)
         self.gate = self.new_gate()
         self.rejection_log = RateLimitedLog(1.0)
         self.paused = False
         self.started = False
+        self.ended = False  # the run's end is reached: the sim holds its last state
         self.stopping = False
-        self.orphaned = False  # the launcher has ended: stop the arms safely at the next watchdog round
+        self.stop_asked = ""  # why the arms are to be stopped safely at the watchdog's next round
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -79,8 +86,8 @@ class SimNode(DrainingNode):
 
     # -- lockstep ---------------------------------------------------------------------------
     def watchdog(self) -> None:
-        if self.orphaned and not self.stopping:
-            self.get_logger().error(f"the launcher is gone at step {self.scene.step_index}; stopping the arms safely")
+        if self.stop_asked and not self.stopping:
+            self.get_logger().error(f"{self.stop_asked} at step {self.scene.step_index}; stopping the arms safely")
             self.safe_stop()
         if not self.started or self.paused or self.stopping:
             return
@@ -90,6 +97,9 @@ class SimNode(DrainingNode):
                       for arm in self.gate.missing(self.scene.step_index)]
             if not self.decisions.has_used_at(self.scene.step_index):
                 silent.append(f"supervisor ({topics.SEGMENT.name})")
+            if self.recorder_behind():
+                silent.append(f"recorder ({topics.RECORDER_RECORDED}: the bag holds every period through step "
+                              f"{self.recorded_through})")
             self.get_logger().error(
                 f"no command for the state of step {self.scene.step_index} (t = {self.scene.time:.3f} s) "
                 f"after {waited:.1f} s: silent: {', '.join(silent)}; stopping the arms safely")
@@ -97,6 +107,14 @@ class SimNode(DrainingNode):
 
     def on_recorder_hears(self, msg: String) -> None:
         self.recorder_hears = True
+
+    def on_recorded(self, msg: Int64) -> None:
+        self.recorded_through = msg.data
+
+    def recorder_behind(self) -> bool:
+        """Whether the next period waits for the recorder: it is more than RECORDER_SLACK periods
+        behind (beyond that, what a writer keeps for it would be overwritten)."""
+        return self.recorder_input is not None and self.scene.step_index - self.recorded_through > RECORDER_SLACK
 
     def graph_missing(self) -> str:
         """What :meth:`DrainingNode.graph_missing` says, and whether the recorder hears every node."""
@@ -124,10 +142,12 @@ class SimNode(DrainingNode):
 
     def missing(self) -> list[Subscription]:
         """The inputs of the current step's advance that have not arrived yet, in the order they
-        are expected: the decision the knife executes (two periods old), then the commands of
-        the arms still silent, the cutting arm's (the costliest law, as a rule the last) last."""
+        are expected: the recorder's word when it lags, the decision the knife executes (two
+        periods old), then the commands of the arms still silent, the cutting arm's (the
+        costliest law, as a rule the last) last."""
         k = self.scene.step_index
-        missing = [] if self.decisions.has_used_at(k) else [self.decision_input]
+        missing = [self.recorder_input] if self.recorder_behind() else []
+        missing += [] if self.decisions.has_used_at(k) else [self.decision_input]
         return missing + [self.command_inputs[arm] for arm in reversed(self.gate.missing(k))]
 
     def awaited(self) -> list[Subscription] | None:
@@ -139,7 +159,7 @@ class SimNode(DrainingNode):
         while self.started and not (self.missing() or self.paused or self.stopping):
             k = self.scene.step_index
             if end_of_run(k, self.decisions.used_at(k), self.params):
-                self.paused = True
+                self.paused = self.ended = True
                 self.get_logger().info(f"the run ends at step {k} (t = {self.scene.time:.3f} s); paused")
                 self.say_holding(topics.RUN_ENDED)
                 return
@@ -175,8 +195,11 @@ class SimNode(DrainingNode):
 
     # -- safe stop, services ----------------------------------------------------------------
     def safe_stop(self) -> None:
-        """Brake and hold both arms for ``lockstep.hold_time`` (arms_cell.control.brake), then exit 3."""
+        """Brake and hold both arms for ``lockstep.hold_time`` (arms_cell.control.brake), saying
+        so on /sim/status as it begins and ends, then exit 3."""
         self.stopping = True
+        self.pubs[topics.SIM_STATUS.name].publish(
+            self.status(convert.stamp_of_step(self.scene.step_index, self.dt), topics.STOPPING_ARMS))
         passage = self.decisions.used_at(self.scene.step_index).passage if self.decisions.has_used_at(
             self.scene.step_index) else 0
         for _ in range(int(round(self.params.lockstep.hold_time / self.dt))):
@@ -194,6 +217,7 @@ class SimNode(DrainingNode):
         self.scene.close()
         self.scene = Scene(self.params, gui=self.params.sim.gui)
         self.gate = self.new_gate()
+        self.ended = False
         self.outputs.reset(self.scene.step_index)
         response.success, response.message = True, "reset to t = 0"
         if self.started:
@@ -217,9 +241,14 @@ class SimNode(DrainingNode):
         self.waiting_since = time.monotonic()
         return response
 
-    def on_launcher_gone(self) -> None:
-        """Brake and hold the arms (from the executor's thread, at the watchdog's next round)."""
-        self.orphaned = True
+    def on_stop_signal(self, name: str) -> None:
+        """Mid-run (time started, the run's end not reached): brake and hold the arms at the
+        watchdog's next round (then exit 3), as a robot's driver does when it is told to stop;
+        before the start, after the run's end or during the hold: end at once."""
+        if self.started and not (self.ended or self.stopping or self.stop_asked):
+            self.stop_asked = name
+        else:
+            raise KeyboardInterrupt
 
     def say_holding(self, message: str) -> None:
         """/sim/status at once with ``message`` (one of topics.HOLDING): the sim holds the

@@ -355,6 +355,32 @@ def measured(file: Path, *sections: str) -> Callable[[Path], str]:
     return lambda root: measured_tables(root, file, sections)
 
 
+def measured_lines(root: Path, path: Path) -> tuple[list[str], list[dict]]:
+    """A file of measurements as JSON lines: its notes (``#`` lines, at least one ``# Measured
+    <date> ...`` saying when and how) and its records."""
+    lines = (root / path).read_text().splitlines()
+    notes = [line[1:].strip() for line in lines if line.startswith("#")]
+    if not any(note.startswith("Measured") for note in notes):
+        raise ValueError(f"{path}: no '# Measured <date> ...' line saying when and how it was measured")
+    return notes, [json.loads(line) for line in lines if line.strip() and not line.startswith("#")]
+
+
+FAULTS = DATA / "faults.jsonl"
+
+
+def fault_matrix(root: Path) -> str:
+    """The fault matrix's rows as measured by test/test_fault_matrix.py (`make docs-faults`)."""
+    notes, rows = measured_lines(root, FAULTS)
+    body = [[f"`{r['node']}`", r["signal"], r["exit_code"], r["failure"],
+             "— (the arms are the sim's)" if r["held_speed_rad_s"] is None else f"{r['held_speed_rad_s']:.1e}",
+             f"{r['periods_in_bag']} / {'—' if r['sim_steps'] is None else r['sim_steps'] + 1}",
+             "repaired" if r["repaired"] else "closed", f"{r['seconds_to_exit']:.1f}"] for r in rows]
+    table = _table(["node", "signal", "exit", "failure (summary.json)", "arms held: max joint speed (rad/s)",
+                    "periods in the bag / states the sim published", "bag", "s from the signal to the launcher's exit"],
+                   body)
+    return "\n\n".join([table, f"From `{FAULTS.as_posix()}`. " + " ".join(n for n in notes if n.startswith("Measured"))])
+
+
 #: The keys of bench_graph.py's JSON lines (``--json FILE``) the speed block reads.
 BENCH_GRAPH_KEYS = ("name", "control_period_s", "command_delay", "in_process_rtf", "graph_rtf", "ratio",
                     "node_cpu_ms")
@@ -366,11 +392,7 @@ def bench_graph(root: Path) -> str:
     JSON lines (``#`` lines are notes: at least one ``# Measured <date> ...``), and each
     node's CPU per period."""
     path = BENCH_GRAPH
-    lines = (root / path).read_text().splitlines()
-    notes = [line[1:].strip() for line in lines if line.startswith("#")]
-    if not any(note.startswith("Measured") for note in notes):
-        raise ValueError(f"{path}: no '# Measured <date> ...' line saying when and how it was measured")
-    runs = [json.loads(line) for line in lines if line.strip() and not line.startswith("#")]
+    notes, runs = measured_lines(root, path)
     for number, run in enumerate(runs, 1):
         missing = [key for key in BENCH_GRAPH_KEYS if key not in run]
         if missing:
@@ -465,6 +487,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "speed-graph": bench_graph,
     "ray": measured(DATA / "benchmarks.yaml", "ray"),
     "timings": measured(DATA / "timings.yaml"),
+    "fault-matrix": fault_matrix,
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),
     "study-example": study_table(DOCS / "study_example", Path("config") / "sweep_example.yaml"),
 }
