@@ -54,15 +54,17 @@ def one_run(out: Path, sim_time: float, domain: int) -> dict[str, tuple[float, f
 
 
 def import_costs(module: str, top: int = 6) -> list[tuple[str, float]]:
-    """The packages (other than arms_cell) a fresh interpreter spends most on when importing
-    ``module``: each package's cumulative time where it is imported first, in seconds."""
+    """The packages a fresh interpreter spends most on when importing ``module``: the time of
+    each package's own modules (its submodules too, wherever they are first imported), in
+    seconds."""
     result = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"],
                             capture_output=True, text=True, check=True)
     costs: dict[str, float] = {}
     for line in result.stderr.splitlines():
-        match = re.match(r"import time:\s+\d+ \|\s+(\d+) \| *(\S+)$", line)
-        if match and "." not in match[2] and match[2] != "arms_cell":
-            costs[match[2]] = max(costs.get(match[2], 0.0), int(match[1]) / 1e6)
+        match = re.match(r"import time:\s+(\d+) \|\s+\d+ \| *(\S+)$", line)
+        if match:
+            package = match[2].split(".")[0]
+            costs[package] = costs.get(package, 0.0) + int(match[1]) / 1e6
     return sorted(costs.items(), key=lambda item: -item[1])[:top]
 
 
@@ -92,7 +94,7 @@ def main() -> None:
                      f"{run[node][0]:5.2f} / {run[node][1]:5.2f} / {run[node][2]:6.2f}"
                      for run in runs]
             print(f"  {node:20s} " + "   |   ".join(cells))
-    print("\nimport time of each node's module (s, top-level packages, cumulative), idle:")
+    print("\nimport time of each node's module (s, by package: the self time of its modules), idle:")
     for node, module in MODULES.items():
         costs = import_costs(module)
         print(f"  {node:20s} " + ", ".join(f"{name} {seconds:.2f}" for name, seconds in costs))

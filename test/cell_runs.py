@@ -7,6 +7,7 @@ import os
 import subprocess
 import warnings
 from pathlib import Path
+from typing import Any
 
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
@@ -17,9 +18,11 @@ from arms_cell.interfaces import topics
 from waiting import wait_until
 
 
-def start_cell(out: Path, config: Path, domain: int, experiment: int = 2) -> subprocess.Popen:
+def start_cell(out: Path, config: Path, domain: int, experiment: int = 2, **popen: Any) -> subprocess.Popen:
+    """``cell`` writing ``out`` (``popen``: more of subprocess.Popen's arguments)."""
     return subprocess.Popen(["cell", "--experiment", str(experiment), "--out", str(out), "--params-file", str(config),
-                             "--domain", str(domain)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--domain", str(domain)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            **popen)
 
 
 def wait_for_log(path: Path, text: str, timeout: float = 120.0) -> None:

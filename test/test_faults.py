@@ -4,18 +4,21 @@ from __future__ import annotations
 
 import json
 import re
+import resource
 import signal
 import subprocess
 
 import numpy as np
 import pytest
+import rclpy
+from std_msgs.msg import String
 
 from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, overlay
 from cell_runs import count_with_three_readers, processes_of, start_cell, wait_for_log
-from sim_probe import SimProbe
+from sim_probe import ARMS, SimProbe
 from waiting import wait_until
 
 @pytest.mark.integration
@@ -59,6 +62,17 @@ def test_an_output_folder_holding_a_run_is_refused_unless_overwrite(tmp_path, ea
     assert result.returncode == 2, result.stderr
     assert f"{out} already holds a run ({earlier})" in result.stderr and "--overwrite" in result.stderr
     assert (out / earlier).exists() and not (out / "logs").exists()  # kept, and no node started
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("command", ["cell", "experiment"])
+def test_an_output_folder_that_cannot_be_written_is_refused_before_any_node_starts(tmp_path, command) -> None:
+    (tmp_path / "a_file").write_text("")
+    out = tmp_path / "a_file" / "run"  # through a file: nothing can be created there, whoever runs it
+    result = subprocess.run([command, "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2, result.stderr
+    assert f"--out {out}: the run's output cannot be written there ([Errno 20] Not a directory" in result.stderr
+    assert "Traceback" not in result.stderr
 
 
 #: The refusal of a command stamped for step 5 at each command delay d: the sim waits at the
@@ -105,6 +119,70 @@ def test_sim_rejects_bad_commands_then_stops_the_arms_when_they_stay_silent(tmp_
     final = probe.states["cutting_arm"][-1]
     assert max(abs(v) for v in final.velocity) < 0.05  # held still
     assert all(np.isfinite(final.position))
+
+
+#: Bytes any one file of the run may grow to (RLIMIT_FSIZE, inherited by every node): the bag
+#: reaches it within a few of its chunks, the logs and the summary never do.
+FILE_SIZE_LIMIT = 256 * 1024
+
+
+#: Each kind of bad command, and how the sim refuses it (the stamp's refusal names the arm).
+BAD_COMMANDS = [(lambda: [np.nan] + [0.0] * 6, 0, "non-finite torque at joint index [0]"),
+                (lambda: [0.0] * 6, 0, "torque command has 6 values, expected 7"),
+                (lambda: [0.0] * 7, 5, "command stamped for step 5, the state is step 0")]
+
+
+@pytest.mark.integration
+def test_on_every_command_topic_a_wrong_type_never_reaches_the_sim_and_bad_values_are_refused_by_name(
+        tmp_path) -> None:
+    with SimProbe(tmp_path, 87, "intruder_probe", {"lockstep.timeout": 30.0, "sim.command_delay": 0}) as probe:
+        probe.start()
+        # another participant, as another program would be: a String on each command topic's name
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=87)
+        try:
+            intruder = rclpy.create_node("intruder", context=context)
+            for arm in ARMS:
+                intruder.create_publisher(String, topics.ARM_COMMANDS[arm].name, 10).publish(String(data="not a torque"))
+            for arm in ARMS:
+                for effort, step, _ in BAD_COMMANDS:
+                    probe.command(arm, effort(), step)
+                    if arm == "pulling_arm":  # its writer keeps one message: each is taken before the next
+                        probe.held(arm)
+            said = [(topics.ARM_COMMANDS[arm].name, refusal) for arm in ARMS for _, _, refusal in BAD_COMMANDS]
+            wait_until(lambda: all(re.search(rf"rejected command on {topic} \(\d+ so far\): (\w+:? )?{re.escape(why)}",
+                                             probe.output()) for topic, why in said), 30,
+                       lambda: f"every refusal, named by topic, from the sim, which said:\n{probe.output()}")
+            assert probe.sim_step() == "running at step 0"  # nothing bad advanced it
+            for arm in ARMS:
+                probe.command(arm, [0.0] * 7)
+            probe.until(lambda: all(len(states) >= 2 for states in probe.states.values()), 30, "the state of step 1")
+            assert probe.sim_step() == "running at step 1"  # the good commands did, once
+        finally:
+            rclpy.shutdown(context=context)
+    assert "Traceback" not in probe.output() and "not a torque" not in probe.output()
+
+
+@pytest.mark.integration
+def test_a_full_disk_ends_the_recording_with_a_clear_error_the_arms_held_and_the_bag_repairable(tmp_path) -> None:
+    out = tmp_path / "run"
+    limit = lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (FILE_SIZE_LIMIT, FILE_SIZE_LIMIT))  # noqa: E731
+    launcher = start_cell(out, overlay(tmp_path, dict(QUICK_MOVES, **{"run.max_sim_time": 8.0})), 90,
+                          preexec_fn=limit)
+    _, stderr = launcher.communicate(timeout=300)
+    assert launcher.returncode == 3, stderr
+    assert "node 'recorder' ended with exit code 3" in stderr
+    assert "the bag cannot be written any more ([Errno 27] File too large)" in stderr and "bag repair" in stderr
+    assert not processes_of(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "failed" and summary["failure"].startswith("node 'recorder' ended")
+    assert "arms held" in (out / "logs" / "sim.log").read_text()
+    result = subprocess.run(["bag", "repair", str(out / "bag"), "--out", str(tmp_path / "repaired")],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "was damaged" in result.stdout, result.stdout + result.stderr
+    assert count_with_three_readers(tmp_path / "repaired") > 0
+    steps = [int(m.message.data[0]) for m in read_bag(tmp_path / "repaired", topics.GROUND_TRUTH.name)]
+    assert steps and steps == list(range(len(steps)))  # every period from the start, up to the full disk
 
 
 @pytest.mark.integration

@@ -27,10 +27,21 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
                              "refused")
 
 
+#: The empty file :func:`claim_output` creates and removes to know that ``--out`` is writable.
+WRITE_PROBE = ".arms_cell_write_probe"
+
+
 def claim_output(out: Path, overwrite: bool) -> None:
     """Make ``out`` ready for a new run: refused (ArmsCellError naming what is there) if it holds
     an earlier run's bag or summary, unless ``overwrite``, which removes them (as ``ros2 bag
-    record`` refuses an existing output)."""
+    record`` refuses an existing output). ArmsCellError too where nothing can be written (a
+    read-only or full file system, a path through a file)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / WRITE_PROBE).touch()
+        (out / WRITE_PROBE).unlink()
+    except OSError as exc:
+        raise ArmsCellError(f"--out {out}: the run's output cannot be written there ({exc})") from exc
     held = [path for path in (out / BAG_DIRECTORY, out / SUMMARY_FILE) if path.exists()]
     if held and not overwrite:
         raise ArmsCellError(f"{out} already holds a run ({', '.join(path.name for path in held)}): "

@@ -117,10 +117,11 @@ ARM_DESCRIPTIONS = {"cutting_arm": CUTTING_DESCRIPTION, "pulling_arm": PULLING_D
 #: can be one-sided for a few seconds on a loaded machine, and a message sent meanwhile would
 #: be lost to the bag).
 RECORDER_HEARS = "/recorder/hears"
-#: Not recorded: the step through which the bag holds every per-period topic (std_msgs/Int64,
-#: latched), said every arms_cell.nodes.recorder.RECORDED_WORD_EVERY periods; the sim runs at
-#: most arms_cell.nodes.qos.RECORDER_SLACK periods ahead of it (what the writers still hold for
-#: a recorder that lags), and names the recorder when it stays behind.
+#: Not recorded: the step through which the bag holds every state topic (std_msgs/Int64,
+#: latched), said every arms_cell.nodes.recorder.RECORDED_WORD_EVERY periods and at the state
+#: the sim holds; the sim runs at most arms_cell.nodes.qos.RECORDER_SLACK periods ahead of it
+#: (what the writers still hold for a recorder that lags), names the recorder when it stays
+#: behind, and waits for it to reach its last state before it exits after a safe stop.
 RECORDER_RECORDED = "/recorder/recorded"
 
 #: The sim node's services (std_srvs).

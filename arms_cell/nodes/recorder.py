@@ -24,9 +24,10 @@ Then, once it hears every node of ``lockstep.wait_for_nodes`` and the sim (they 
 of the graph: it has discovered their processes), it publishes their names once on
 ``/recorder/hears`` (latched); the sim starts time only after that.
 
-Flow: after each burst, every RECORDED_WORD_EVERY periods, the node says on
-``/recorder/recorded`` (latched) the step through which the bag holds every per-period topic;
-the sim keeps within ``qos.RECORDER_SLACK`` periods of that word.
+Flow: after each burst, every RECORDED_WORD_EVERY periods and at the state the sim holds, the
+node says on ``/recorder/recorded`` (latched) the step through which the bag holds every state
+topic; the sim keeps within ``qos.RECORDER_SLACK`` periods of that word, and after a safe stop
+waits for it to reach the held state before it exits.
 
 Stop: SIGINT, SIGTERM or SIGHUP stop the spinning; the recorder then records until the bag holds the
 sim's final period: the sim has said on /sim/status that it holds its state (the run's end, a
@@ -40,6 +41,8 @@ bag at once, answers, and ends the node likewise; messages still queued then are
 so call it once the publishers have stopped. Either way the node logs the count per topic.
 A bad parameter logs the error (naming the parameter, its value and what is allowed) and exits
 with code 2 (``ExitCode.BAD_CONFIGURATION``, as the cell's other nodes); so does an unusable bag directory.
+A bag that can no longer grow mid-run (a full disk, a file-size limit) is left as written (to
+``bag repair``), said in the log, and the node exits with code 3 (``ExitCode.NODE_FAILED``).
 """
 
 from __future__ import annotations
@@ -158,15 +161,20 @@ class Recorder(Node):
             self.get_logger().info(f"does not hear yet: {', '.join(unheard)}", throttle_duration_sec=5.0)
 
     def say_recorded(self) -> None:
-        """After each burst: the step through which the bag holds every per-period topic on
-        /recorder/recorded, once it has moved RECORDED_WORD_EVERY periods on (or back: a reset)."""
-        stamps = [self.stamp_of(topic.name, data) for topic in cell_topics.PER_PERIOD_TOPICS
+        """After each burst: the step through which the bag holds every state topic (the sim's,
+        ``topics.STATE_TOPICS``) on /recorder/recorded, once it has moved RECORDED_WORD_EVERY
+        periods on (or back: a reset), and at once when it reaches the state the sim says it
+        holds (the sim waits for that before it exits after a safe stop)."""
+        stamps = [self.stamp_of(topic.name, data) for topic in cell_topics.STATE_TOPICS
                   if (data := self.last.get(topic.name)) is not None]
         if not stamps:
             return
         through = step_of_ns(min(stamps), self.dt)
         said = self._said_through
-        if said is None or through >= said + RECORDED_WORD_EVERY or through < said:
+        word = self.sim_word()
+        held = step_of_ns(word[0], self.dt) if word is not None and word[1] in cell_topics.HOLDING else None
+        if (said is None or through >= said + RECORDED_WORD_EVERY or through < said
+                or (held is not None and said < held <= through)):
             self._recorded.publish(Int64(data=through))
             self._said_through = through
 
@@ -193,6 +201,7 @@ class Recorder(Node):
                 break
             if self.loop.wait(DRAIN_QUIET_S if final is None and not stopping else BATCH_S):
                 self.loop.take_all()
+                self.say_recorded()
             elif final is None and not stopping:
                 self.get_logger().warning("the sim did not say which state it holds; the bag ends with the "
                                           "last message received")
@@ -238,15 +247,27 @@ class Recorder(Node):
         return leading_stamp_ns(data)
 
     def close(self) -> str:
-        """Close the bag (once) and log what it holds; returns the summary line."""
+        """Close the bag (once) and log what it holds; returns the summary line. A bag that can
+        no longer be written (a full disk) is left as it is, its damage said."""
         if not self._writer.closed:
-            self._writer.close()
+            try:
+                self._writer.close()
+            except OSError as error:
+                self._summary = unwritable(self.directory, error)
+                self.get_logger().error(self._summary)
+                return self._summary
             counts = topic_counts(self.directory)
             per_topic = ", ".join(f"{name} {count}" for name, count in sorted(counts.items()))
             self._summary = (f"wrote {sum(counts.values())} messages into {self.directory}: "
                              f"{per_topic}")
             self.get_logger().info(f"recorder stopped: {self._summary}")
         return self._summary
+
+
+def unwritable(directory: Path, error: OSError) -> str:
+    """What a bag that can no longer be written holds, and how to recover it."""
+    return (f"the bag cannot be written any more ({error}); {directory} holds what was written before, "
+            f"and `bag repair {directory} --out NEW_DIR` makes a complete, indexed copy of it")
 
 
 def offered_qos(topic: str) -> dict[str, Any]:
@@ -264,9 +285,13 @@ def main(args: list[str] | None = None) -> int:
         signal.signal(signum, lambda *_: stop.set())
     watch_launcher(stop.set)  # a launcher's death stops the recording as a signal does
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    recorder: Recorder | None = None
     try:
         recorder = Recorder(stop)
+    except (ArmsCellError, OSError) as error:  # a bad parameter, an unusable bag directory
+        get_logger(NODE_NAME).fatal(str(error))
+        rclpy.try_shutdown()
+        return ExitCode.BAD_CONFIGURATION
+    try:
         try:
             recorder.loop.spin(recorder.say_recorded, stop.is_set)
             recorder.drain()
@@ -274,13 +299,12 @@ def main(args: list[str] | None = None) -> int:
             recorder.get_logger().info(recorder.loop.counters.line())
         recorder.close()
         return ExitCode.OK
-    except (ArmsCellError, OSError) as error:  # a bad parameter, an unusable bag directory
-        get_logger(NODE_NAME).fatal(str(error))
-        return ExitCode.BAD_CONFIGURATION
+    except OSError as error:  # the bag cannot grow: a full disk, a file-size limit
+        recorder.get_logger().fatal(unwritable(recorder.directory, error))
+        return ExitCode.NODE_FAILED
     finally:
-        if recorder is not None:
-            recorder.close()
-            recorder.destroy_node()
+        recorder.close()
+        recorder.destroy_node()
         rclpy.try_shutdown()
 
 

@@ -42,8 +42,9 @@ from arms_cell.nodes.publications import SimPublications, sim_status, wire
 from arms_cell.nodes.qos import RECORDER_SLACK, qos_of
 from arms_cell.sim.scene import Scene
 
-#: s the sim waits, after a safe stop, for its last messages to be acknowledged before it exits
-#: (a reader that died never acknowledges: the wait is bounded)
+#: s the sim waits, after a safe stop, for the recorder to hold its last state (without a
+#: recorder: for every reader to acknowledge its last messages) before it exits; bounded, as a
+#: dead reader never acknowledges
 DELIVERY_TIMEOUT = 2.0
 #: Which node sends each arm's commands.
 COMMAND_SOURCES = {"cutting_arm": "cutting_controller", "pulling_arm": "pulling_controller",
@@ -138,7 +139,8 @@ class SimNode(DrainingNode):
             return
         refusal = self.gate.offer(arm, step_of_stamp(msg.header.stamp, self.dt), self.scene.step_index, msg.effort)
         if refusal is not None and self.rejection_log.allows(f"{arm} {refusal.kind.name}", time.monotonic()):
-            self.get_logger().warning(f"rejected command ({self.gate.rejected} so far): {refusal.message}")
+            self.get_logger().warning(f"rejected command on {topics.ARM_COMMANDS[arm].name} "
+                                      f"({self.gate.rejected} so far): {refusal.message}")
 
     def missing(self) -> list[Subscription]:
         """The inputs of the current step's advance that have not arrived yet, in the order they
@@ -208,8 +210,20 @@ class SimNode(DrainingNode):
         speeds = {arm: float(np.abs(self.scene.reading(arm).v).max()) for arm in self.arm_names}
         self.get_logger().error(f"arms held at step {self.scene.step_index}; joint speeds (rad/s) {speeds}")
         self.say_holding(topics.ARMS_HELD)
-        self.deliver(DELIVERY_TIMEOUT)
+        if self.recorder_input is not None:
+            self.await_recorder(DELIVERY_TIMEOUT)
+        else:
+            self.deliver(DELIVERY_TIMEOUT)
         raise SystemExit(ExitCode.NODE_FAILED)
+
+    def await_recorder(self, timeout: float) -> None:
+        """Wait (at most ``timeout`` s) until the recorder says the bag holds the current state:
+        before the node exits, so its last messages are not lost with it (a reader that died,
+        the launcher's, is not waited for)."""
+        deadline = time.monotonic() + timeout
+        while self.recorded_through < self.scene.step_index and (left := deadline - time.monotonic()) > 0:
+            if self.loop.wait(left, [self.recorder_input]):
+                self.loop.take_all()
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         """A new scene at t = 0, and a new gate over its arms' guards: no command held for the

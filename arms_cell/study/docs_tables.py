@@ -486,6 +486,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "speed": measured(DATA / "benchmarks.yaml", "speed"),
     "speed-graph": bench_graph,
     "ray": measured(DATA / "benchmarks.yaml", "ray"),
+    "startup": measured(DATA / "benchmarks.yaml", "startup"),
+    "orphaned-cell": measured(DATA / "benchmarks.yaml", "orphaned_cell"),
     "timings": measured(DATA / "timings.yaml"),
     "fault-matrix": fault_matrix,
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),

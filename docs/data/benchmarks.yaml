@@ -46,3 +46,23 @@ ray:
   rows:
     - [6, 1.95 → 1.53, 39.7 s, 24.0 s, ×1.65, ×1.43, 2.2 s, 1.6 ms, 0.33 / 0.77 s]
     - [12, 1.39 → 1.64, 77.7 s, 38.4 s, ×2.02, ×1.85, 2.5 s, 2.1 ms, 0.19 / 0.88 s]
+
+startup:
+  measured: 2026-12-23
+  command: python benchmarks/bench_startup.py --repeats 3
+  how: "three runs per load on this 2-core machine; 'before': the launcher that started the recorder first and waited for it, two runs earlier the same day; import times by package (the self time of its modules) for the sim and the controllers"
+  columns: [what, idle, CPU hog on every core]
+  rows:
+    - [from `cell` to the sim's first state, 10.7–11.6 s, 11.5–13.9 s]
+    - [the same before every node started at once, 10.8 / 11.6 s, 12.0 / 15.2 s]
+    - ["a node's set-up (from its process's start: imports, parameters, models)", 4.5–6.1 s, 5.1–8.1 s]
+    - ["then its wait for the graph (discovery, 1 s of lockstep.start_grace)", 1.0–4.7 s, 1.0–4.7 s]
+    - [import time per node, "scipy 0.47–0.50 s (scipy.interpolate through arms_cell.vision.guide_line), numpy 0.21–0.24 s, numba 0.19–0.24 s, pinocchio 0.08–0.09 s, rclpy 0.08–0.09 s", —]
+
+orphaned_cell:
+  measured: 2026-12-23
+  command: python benchmarks/bench_orphaned_cell.py --repeats 3
+  how: "experiment 2 at the defaults, `cell` killed once the first approach has begun; before: the sim waited 2 s for every reader's acknowledgement, the dead launcher's too"
+  columns: [what, figure]
+  rows:
+    - ["`cell` killed (SIGKILL) mid-run: no process of the cell left after", "1.93–2.64 s (the sim's 0.5 s hold of the arms included; before: 4.81–5.13 s)"]
