@@ -29,11 +29,12 @@ node says on ``/recorder/recorded`` (latched) the step through which the bag hol
 topic; the sim keeps within ``qos.RECORDER_SLACK`` periods of that word, and after a safe stop
 waits for it to reach the held state before it exits.
 
-Stop: SIGINT, SIGTERM or SIGHUP stop the spinning; the recorder then records until the bag holds the
-sim's final period: the sim has said on /sim/status that it holds its state (the run's end, a
-pause, a safe stop: ``topics.HOLDING``; while it brakes and holds the arms it says
-``topics.STOPPING_ARMS``, and the recorder waits for the hold's end) and every per-period topic (``topics.PER_PERIOD_TOPICS``;
-after a safe stop the sim's own, ``topics.STATE_TOPICS``) still published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
+Stop: SIGINT, SIGTERM or SIGHUP stop the spinning; the recorder then records until the bag
+holds the sim's final period: the sim has said on /sim/status that it holds its state (the
+run's end, a pause, a safe stop: ``topics.HOLDING``; while it brakes and holds the arms it says
+``topics.STOPPING_ARMS``, and the recorder waits for the hold's end) and every per-period topic
+(``topics.PER_PERIOD_TOPICS``; after a safe stop the sim's own, ``topics.STATE_TOPICS``) still
+published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
 logs each topic missing with its last stamp; a sim that died without a word leaves the quiet
 rule (no message for DRAIN_QUIET_S). Then the bag is closed (summary and metadata.yaml) and
 the process exits with code 0. The ``/recorder/stop`` service (std_srvs/srv/Trigger) closes the
@@ -128,6 +129,7 @@ class Recorder(Node):
             self._recorded = self.create_publisher(Int64, cell_topics.RECORDER_RECORDED,
                                                    qos_of(cell_topics.RECORDER_RECORDED))
             self._said_through: int | None = None
+            self._word_of: tuple[bytes | None, tuple[int, str] | None] = (None, None)  # the last status, decoded
             self._awaited = (set(cell.lockstep.wait_for_nodes) | {"sim"}) - {NODE_NAME}
             self._listening = self.create_timer(HEARING_PERIOD, self._say_when_every_node_is_heard,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time: it
@@ -216,12 +218,14 @@ class Recorder(Node):
         """The sim's last /sim/status: its stamp (ns) and its message ('running', one of
         ``topics.HOLDING``, or ``topics.STOPPING_ARMS``)."""
         data = self.last.get(cell_topics.SIM_STATUS.name)
-        if data is None:
+        if not data:
             return None
-        status = deserialize_message(data, DiagnosticArray)
-        if not status.status:
-            return None
-        return status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec, status.status[0].message
+        if data is not self._word_of[0]:  # decoded once per status, not at every burst
+            status = deserialize_message(data, DiagnosticArray)
+            word = (status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec, status.status[0].message) \
+                if status.status else None
+            self._word_of = (data, word)
+        return self._word_of[1]
 
     def missing_at(self, final_ns: int, word: str) -> dict[str, int | None]:
         """The per-period topics recorded and still published whose last message is older than
