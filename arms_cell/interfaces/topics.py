@@ -133,6 +133,9 @@ PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes
 #: the sim's, then the other nodes' answers (which a safe stop's hold does not wait for).
 STATE_TOPICS = (CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, WRENCH, GROUND_TRUTH)
 PER_PERIOD_TOPICS = (*STATE_TOPICS, CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, SEGMENT)
+#: (answer, asked): a topic with one message for each message of another, stamped like it:
+#: the vision's guide line for each camera frame (the frame's link nodes, in either mode).
+FRAME_ANSWERS = ((GUIDE_LINE, LINK_NODES),)
 
 #: Message type (pkg/msg/Type) of every topic of the cell, by name.
 TOPIC_TYPES = {topic.name: topic.msg_type for topic in ALL_TOPICS}

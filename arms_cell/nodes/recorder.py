@@ -34,8 +34,8 @@ holds the sim's final period: the sim has said on /sim/status that it holds its 
 run's end, a pause, a safe stop: ``topics.HOLDING``; while it brakes and holds the arms it says
 ``topics.STOPPING_ARMS``, and the recorder waits for the hold's end) and every per-period topic
 (``topics.PER_PERIOD_TOPICS``; after a safe stop the sim's own, ``topics.STATE_TOPICS``) still
-published has a message of that state. It waits at most DRAIN_MAX_S for that, and then
-logs each topic missing with its last stamp; a sim that died without a word leaves the quiet
+published has a message of that state, and the vision's guide line answers the last frame. It
+waits at most DRAIN_MAX_S for that, and then logs each topic missing with its last stamp; a sim that died without a word leaves the quiet
 rule (no message for DRAIN_QUIET_S). Then the bag is closed (summary and metadata.yaml) and
 the process exits with code 0. The ``/recorder/stop`` service (std_srvs/srv/Trigger) closes the
 bag at once, answers, and ends the node likewise; messages still queued then are not recorded,
@@ -229,18 +229,23 @@ class Recorder(Node):
 
     def missing_at(self, final_ns: int, word: str) -> dict[str, int | None]:
         """The per-period topics recorded and still published whose last message is older than
-        the state stamped ``final_ns``, each with its last stamp (ns; None: no message yet). A
-        topic whose publishers have all gone sends nothing more (a reliable writer's undelivered
-        messages end with it). After a safe stop (``word`` 'arms held') only the sim's own: the
-        hold needs no answer, and a node waiting for a dead one gives none."""
+        the state stamped ``final_ns``, and the frame answers older than their last frame, each
+        with its last stamp (ns; None: no message yet). A topic whose publishers have all gone
+        sends nothing more (a reliable writer's undelivered messages end with it). After a safe
+        stop (``word`` 'arms held') only the sim's own: the hold needs no answer, and a node
+        waiting for a dead one gives none."""
         missing: dict[str, int | None] = {}
-        period_topics = cell_topics.STATE_TOPICS if word == cell_topics.ARMS_HELD else cell_topics.PER_PERIOD_TOPICS
-        for topic in (t.name for t in period_topics):
+        held = word == cell_topics.ARMS_HELD
+        expected = [(t.name, final_ns) for t in (cell_topics.STATE_TOPICS if held else cell_topics.PER_PERIOD_TOPICS)]
+        if not held:  # and the answer to the last frame (``topics.FRAME_ANSWERS``)
+            expected += [(answer.name, self.stamp_of(asked.name, self.last[asked.name]))
+                         for answer, asked in cell_topics.FRAME_ANSWERS if asked.name in self.last]
+        for topic, due in expected:
             if topic not in self.recorded or not self.count_publishers(topic):
                 continue
             data = self.last.get(topic)
             stamp = None if data is None else self.stamp_of(topic, data)
-            if stamp is None or stamp < final_ns:
+            if stamp is None or stamp < due:
                 missing[topic] = stamp
         return missing
 
