@@ -3,7 +3,6 @@ processes, and open its bag with three independent readers."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import warnings
 from pathlib import Path
@@ -78,6 +77,6 @@ def count_with_three_readers(bag: Path) -> int:
 def repair(bag: Path, out: Path) -> str:
     """``bag repair BAG --out OUT``: its report line (it must succeed)."""
     result = subprocess.run(["bag", "repair", str(bag), "--out", str(out)], capture_output=True, text=True,
-                            timeout=120, env=dict(os.environ))
+                            timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     return result.stdout

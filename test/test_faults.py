@@ -17,7 +17,7 @@ from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, overlay
-from cell_runs import count_with_three_readers, processes_of, start_cell, wait_for_log
+from cell_runs import count_with_three_readers, processes_of, repair, start_cell, wait_for_log
 from sim_probe import ARMS, SimProbe
 from waiting import wait_until
 
@@ -177,9 +177,7 @@ def test_a_full_disk_ends_the_recording_with_a_clear_error_the_arms_held_and_the
     summary = json.loads((out / "summary.json").read_text())
     assert summary["outcome"] == "failed" and summary["failure"].startswith("node 'recorder' ended")
     assert "arms held" in (out / "logs" / "sim.log").read_text()
-    result = subprocess.run(["bag", "repair", str(out / "bag"), "--out", str(tmp_path / "repaired")],
-                            capture_output=True, text=True, timeout=120)
-    assert result.returncode == 0 and "was damaged" in result.stdout, result.stdout + result.stderr
+    assert "was damaged" in repair(out / "bag", tmp_path / "repaired")
     assert count_with_three_readers(tmp_path / "repaired") > 0
     steps = [int(m.message.data[0]) for m in read_bag(tmp_path / "repaired", topics.GROUND_TRUTH.name)]
     assert steps and steps == list(range(len(steps)))  # every period from the start, up to the full disk
