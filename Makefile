@@ -4,13 +4,17 @@ PYTHON ?= python3
 VENV := .venv
 REQUIREMENTS_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.arms_cell-built
-SOURCES := $(shell find arms_cell config urdf rviz foxglove resource -path resource/tf2_msgs -prune -o -type f \
+SOURCES := $(shell find arms_cell config urdf rviz foxglove resource/arms_cell -type f \
                 -not -name '*.pyc' -not -name '*.nbi' -not -name '*.nbc' -print 2>/dev/null) setup.py setup.cfg package.xml
-# tf2_msgs (/tf, /tf_static) has no wheel: where the environment lacks it, it is built from
-# resource/tf2_msgs into the same install/ (once, with the wheels of its requirements-build.txt).
+# The message packages, built with colcon from the PyPI rosidl wheels (resource/rosidl_build)
+# into the same install/: arms_cell_interfaces (the supervisor's decision, the ground truth)
+# always, and tf2_msgs (/tf, /tf_static: it has no wheel) where the environment lacks it.
+INTERFACES := resource/arms_cell_interfaces
 TF2_MSGS := resource/tf2_msgs
-TF2_MSGS_STAMP := install/.tf2_msgs-ready
-TF2_MSGS_SOURCES := $(wildcard $(TF2_MSGS)/*.txt $(TF2_MSGS)/*.xml $(TF2_MSGS)/*.py $(TF2_MSGS)/msg/*.msg)
+ROSIDL_BUILD := resource/rosidl_build
+INTERFACES_STAMP := install/.interfaces-built
+INTERFACES_SOURCES := $(wildcard $(ROSIDL_BUILD)/* $(INTERFACES)/*.txt $(INTERFACES)/*.xml $(INTERFACES)/msg/*.msg \
+                      $(TF2_MSGS)/*.txt $(TF2_MSGS)/*.xml $(TF2_MSGS)/msg/*.msg)
 # Prints where tf2_msgs is imported from and succeeds if the environment (say, a sourced ROS 2
 # install) has one; fails if it has none, or only the one built into this checkout's install/.
 TF2_MSGS_ELSEWHERE = $(VENV)/bin/python -c 'import os, sys, tf2_msgs.msg; \
@@ -23,37 +27,36 @@ OUT ?= out
 
 .PHONY: setup run test test-fast urdf config clean
 
-setup: $(TF2_MSGS_STAMP) $(BUILD_STAMP)
+setup: $(INTERFACES_STAMP) $(BUILD_STAMP)
 
 $(REQUIREMENTS_STAMP): requirements.txt
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet -r requirements.txt
 	touch $@
 
-# The message-only CMake package is built against the venv alone (its prefix holds the ROS
+# The message-only CMake packages are built against the venv alone (its prefix holds the ROS
 # wheels' CMake packages and ament index), after the wheels' exported paths are fixed.
-$(TF2_MSGS_STAMP): $(REQUIREMENTS_STAMP) $(TF2_MSGS_SOURCES)
-	@set -eo pipefail; mkdir -p install; \
+$(INTERFACES_STAMP): $(REQUIREMENTS_STAMP) $(INTERFACES_SOURCES)
+	@set -eo pipefail; mkdir -p install; packages="$(INTERFACES)"; \
 	if where=$$($(TF2_MSGS_ELSEWHERE)); then \
 	    echo "tf2_msgs: the environment's ($$where) is used; $(TF2_MSGS) is not built"; \
-	    echo "environment: $$where" > $@; \
 	else \
-	    echo "tf2_msgs: not in the environment; building $(TF2_MSGS) into install/"; \
-	    for tool in cmake c++; do command -v $$tool >/dev/null || \
-	        { echo "tf2_msgs: building it needs $$tool (apt-get install cmake g++)" >&2; exit 1; }; done; \
-	    $(VENV)/bin/pip install --quiet -r $(TF2_MSGS)/requirements-build.txt; \
-	    $(VENV)/bin/python $(TF2_MSGS)/fix_cmake_exports.py; \
-	    venv=$$(cd $(VENV) && pwd -P); source $(VENV)/bin/activate; \
-	    AMENT_PREFIX_PATH=$$venv CMAKE_PREFIX_PATH=$$venv \
-	        $(COLCON_BUILD) --base-paths $(TF2_MSGS) --packages-select tf2_msgs; \
-	    test -f install/share/tf2_msgs/msg/TFMessage.msg || \
-	        { echo "tf2_msgs: colcon installed no install/share/tf2_msgs/msg/TFMessage.msg" >&2; exit 1; }; \
-	    echo "built: $(TF2_MSGS)" > $@; \
-	fi
+	    echo "tf2_msgs: not in the environment; building $(TF2_MSGS) into install/"; packages="$$packages $(TF2_MSGS)"; \
+	fi; \
+	for tool in cmake c++; do command -v $$tool >/dev/null || \
+	    { echo "interfaces: building them needs $$tool (apt-get install cmake g++)" >&2; exit 1; }; done; \
+	$(VENV)/bin/pip install --quiet -r $(ROSIDL_BUILD)/requirements.txt; \
+	$(VENV)/bin/python $(ROSIDL_BUILD)/fix_cmake_exports.py; \
+	venv=$$(cd $(VENV) && pwd -P); source $(VENV)/bin/activate; \
+	AMENT_PREFIX_PATH=$$venv CMAKE_PREFIX_PATH=$$venv $(COLCON_BUILD) --base-paths $$packages; \
+	for package in $$packages; do name=$$(basename $$package); \
+	    ls install/share/$$name/msg/*.msg >/dev/null 2>&1 || \
+	        { echo "interfaces: colcon installed no install/share/$$name/msg/*.msg" >&2; exit 1; }; done; \
+	echo "built: $$packages" > $@
 
 # arms_cell alone (colcon does not look for packages inside a package's directory, so it never
-# finds resource/tf2_msgs from here; --packages-select says so all the same).
-$(BUILD_STAMP): $(REQUIREMENTS_STAMP) $(SOURCES) | $(TF2_MSGS_STAMP)
+# finds resource/'s message packages from here; --packages-select says so all the same).
+$(BUILD_STAMP): $(REQUIREMENTS_STAMP) $(SOURCES) | $(INTERFACES_STAMP)
 	source $(VENV)/bin/activate && $(COLCON_BUILD) --base-paths . --packages-select arms_cell
 	touch $@
 

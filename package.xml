@@ -24,6 +24,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>arms_cell_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <!-- rosdep keys that exist on Ubuntu 24.04 -->
   <exec_depend>python3-numpy</exec_depend>

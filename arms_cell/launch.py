@@ -2,14 +2,15 @@
 shows progress, stops them, and writes the run's summary from its bag.
 
     cell --experiment {1,2} --out DIR [--overwrite] [--params-file FILE ...]
-         [--set NAME=VALUE ...] [--domain N] [--timeout S]
+         [--set NAME=VALUE ...] [--node ROLE=COMMAND ...] [--domain N] [--timeout S]
 
 The run's parameters are the package's defaults overlaid by each ``--params-file`` and then
 by each ``--set``; they are validated and checked (preflight) before any node starts, and
 written in full to DIR/params.yaml, which every node gets. Each node runs as ``ros2 run
-arms_cell <node> --ros-args --params-file DIR/params.yaml`` where a ros2 command line is
-installed, else as the same installed executable (``<prefix>/lib/arms_cell/<node>``). They
-start at once; nothing is published before the recorder hears every node, so nothing is missed. Output:
+arms_cell <node> --ros-args --params-file DIR/params.yaml -r __node:=<node>`` where a ros2
+command line is installed, else as the same installed executable
+(``<prefix>/lib/arms_cell/<node>``). They start at once; nothing is published before the
+recorder hears every node, so nothing is missed. Output:
 DIR/params.yaml, DIR/bag/ (the rosbag2 MCAP bag), DIR/logs/<node>.log, DIR/summary.json; a
 DIR that holds an earlier run is refused unless ``--overwrite`` is given. Every run that ends
 writes DIR/summary.json: its ``outcome`` is separated, not separated, stopped at max_sim_time,
@@ -19,16 +20,32 @@ when the run ended otherwise, 2 for a bad configuration (before any motion), 3 w
 died or fell silent (named on stderr), 130 after Ctrl-C / SIGTERM / SIGHUP. A run that does not
 reach its end (a node died, the sim fell silent, an interruption, --timeout) first has the sim
 brake and hold the arms (SIGINT mid-run), then the recorder close the bag on the sim's last
-state; a stopped process (SIGSTOP) is named, and continued so that it ends. The nodes cannot
+state; a stopped process (SIGSTOP) is named, and continued so that it ends. Our nodes cannot
 outlive the launcher: killed, it leaves none running (:mod:`arms_cell.nodes.lifeline`: the
 sim holds the arms, the recorder closes the bag, the others end).
+
+``--node ROLE=COMMAND`` (repeatable, one per role) runs a node of yours in a role of the graph:
+sim, vision, cutting_controller, pulling_controller, supervisor, or camera_controller (with
+``vision.source: camera``); not the recorder, which keeps the run's books. COMMAND is split as
+a shell would (``ros2 run my_pkg my_law``, ``python3 law.py``, ``/path/to/exe --flag``) and
+run in place of ours, with the arguments ours get appended (``--ros-args --params-file
+DIR/params.yaml -r __node:=ROLE``: the remap gives your node the role's name, which the other
+nodes wait for), the same environment, log
+(DIR/logs/ROLE.log), start order and fault handling (a node of yours that dies or falls silent
+is named, the arms held, exit 3). An unknown or repeated role, an empty COMMAND or one whose
+program is not found is refused before any node starts (exit 2). summary.json's ``nodes`` and
+params.yaml's header name the roles replaced and their commands. A node of yours does not
+watch the launcher's lifeline: the launcher ends it through its process group (SIGINT, then
+SIGKILL after 10 s), so it outlives a launcher that is killed (SIGKILL).
 """
 
 from __future__ import annotations
 
 import argparse
 import enum
+import json
 import os
+import shlex
 import shutil
 import signal
 import subprocess
@@ -42,7 +59,7 @@ from arms_cell.cell.bag_summary import summary_from_bag
 from arms_cell.cell.metrics import FAILED, INTERRUPTED
 from arms_cell.cell.cli import add_output_arguments, claim_output, print_summary, write_run_parameters, write_summary
 from arms_cell.cell.preflight import check_cell
-from arms_cell.config.cell import CELL_NODES, CellParams
+from arms_cell.config.cell import CELL_NODES, REPLACEABLE_ROLES, CellParams
 from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
@@ -122,10 +139,11 @@ class Progress:
     width: int = 0  # the length of the line drawn last (a shorter one is padded over it)
 
 
-def node_command(name: str, params_file: Path) -> list[str]:
-    ros_args = ["--ros-args", "--params-file", str(params_file)]
+def our_program(name: str) -> list[str]:
+    """Our node ``name``: ``ros2 run arms_cell <name>`` where a ros2 command line is installed,
+    else its installed executable."""
     if shutil.which("ros2"):
-        return ["ros2", "run", PACKAGE_NAME, name, *ros_args]
+        return ["ros2", "run", PACKAGE_NAME, name]
     from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
     try:
@@ -134,15 +152,52 @@ def node_command(name: str, params_file: Path) -> list[str]:
         raise ArmsCellError("arms_cell is not in the ament index: run `make setup` and `. ./env.sh`") from exc
     if not executable.is_file():
         raise ArmsCellError(f"executable {executable} not found: run `make setup`")
-    return [str(executable), *ros_args]
+    return [str(executable)]
 
 
-def node_parameters(params: CellParams, out: Path) -> Path:
+def node_command(name: str, params_file: Path, program: list[str] | None = None) -> list[str]:
+    """The command line of node ``name``: ``program`` (a node of the user's; default ours) and the
+    arguments every node gets: the run's parameter file, and the remap to the role's name."""
+    return [*(program or our_program(name)), "--ros-args", "--params-file", str(params_file),
+            "-r", f"__node:={name}"]
+
+
+def own_nodes(values: list[str], params: CellParams) -> dict[str, list[str]]:
+    """The roles ``--node ROLE=COMMAND`` gives to the user's commands: each role's COMMAND split
+    as a shell would (shlex). ArmsCellError naming the value for an unknown role, a role given
+    twice, camera_controller in a run without the eye-in-hand camera, an empty COMMAND, or one
+    whose program is neither on PATH nor an executable file."""
+    roles = cell_nodes(params)
+    nodes: dict[str, list[str]] = {}
+    for value in values:
+        role, equals, command = value.partition("=")
+        where = f"--node {value!r}"
+        if not equals or role not in REPLACEABLE_ROLES:
+            raise ArmsCellError(f"{where}: ROLE=COMMAND with ROLE one of {', '.join(REPLACEABLE_ROLES)}")
+        if role in nodes:
+            raise ArmsCellError(f"{where}: the role {role} is given twice")
+        if role not in roles:
+            raise ArmsCellError(f"{where}: {role} runs only with the eye-in-hand camera (vision.source: camera)")
+        try:
+            words = shlex.split(command)
+        except ValueError as exc:
+            raise ArmsCellError(f"{where}: COMMAND is not a command line ({exc})") from None
+        if not words:
+            raise ArmsCellError(f"{where}: COMMAND is empty (e.g. {role}='python3 my_node.py')")
+        if shutil.which(words[0]) is None:
+            raise ArmsCellError(f"{where}: the program {words[0]!r} is neither on PATH nor an executable file")
+        nodes[role] = words
+    return nodes
+
+
+def node_parameters(params: CellParams, out: Path, nodes: dict[str, list[str]] | None = None) -> Path:
     """DIR/params.yaml: every parameter of the run, plus what the launcher sets (sim time, the
-    nodes the sim waits for, the bag), for every node."""
+    nodes the sim waits for, the bag), for every node; its header names the roles ``nodes``
+    gives to the user's commands."""
     waited = [name for name in cell_nodes(params) if name != "sim"]  # the recorder too
+    replaced = "".join(f"# {role} is run by {json.dumps(shlex.join(words))}\n" for role, words in (nodes or {}).items())
     return write_run_parameters(params, out, {"use_sim_time": True, "lockstep.wait_for_nodes": waited},
-                                header=f"# Parameters of the cell run in {out} (every node).\n")
+                                header=f"# Parameters of the cell run in {out} (every node).\n{replaced}")
 
 
 def node_environment(domain: int | None) -> dict[str, str]:
@@ -189,13 +244,14 @@ class Launcher:
         self.tty = sys.stdout.isatty()
         self.env = {**node_environment(args.domain), LAUNCHER_PID_ENV: str(os.getpid())}  # the nodes' lifeline
         self.failure = ""  # why the run ended early, for the summary
+        self.own_nodes: dict[str, list[str]] = {}  # role -> the user's command that runs it (--node)
 
     # -- processes --------------------------------------------------------------------------
     def start(self, name: str, params_file: Path) -> NodeProcess:
         log = self.out / "logs" / f"{name}.log"
         handle = open(log, "w")
-        process = subprocess.Popen(node_command(name, params_file), stdout=handle, stderr=subprocess.STDOUT,
-                                   env=self.env, start_new_session=True)
+        process = subprocess.Popen(node_command(name, params_file, self.own_nodes.get(name)), stdout=handle,
+                                   stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
         node = NodeProcess(name, process, log, handle)
         self.processes.append(node)
         return node
@@ -230,6 +286,7 @@ class Launcher:
         try:
             params = parameters_of(self.args, self.args.experiment)
             check_cell(params)
+            self.own_nodes = own_nodes(self.args.node, params)
             claim_output(self.out, self.args.overwrite)
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
@@ -249,7 +306,7 @@ class Launcher:
             rclpy.shutdown()
             return ExitCode.BAD_CONFIGURATION
         (self.out / "logs").mkdir(parents=True, exist_ok=True)
-        params_file = node_parameters(params, self.out)
+        params_file = node_parameters(params, self.out, self.own_nodes)
         start = time.monotonic()
         try:
             # all at once: nothing is published before the recorder hears every node (the nodes'
@@ -305,6 +362,7 @@ class Launcher:
         summary["params_files"] = list(self.args.params_file)
         summary["params_set"] = list(self.args.assignments)
         summary["graph"] = True
+        summary["nodes"] = {role: shlex.join(words) for role, words in self.own_nodes.items()}
         # the sim's own figure: simulated time over wall time since its first step
         summary["stepping_real_time_factor"] = float(self.progress.rtf) if self.progress.rtf != "?" else None
         return summary
@@ -422,6 +480,10 @@ def main(argv: list[str] | None = None) -> int:
                              "from the camera")
     add_output_arguments(parser)
     add_parameter_arguments(parser)
+    parser.add_argument("--node", action="append", default=[], metavar="ROLE=COMMAND",
+                        help=f"run COMMAND (split as a shell would) in the role ROLE ({', '.join(REPLACEABLE_ROLES)}) "
+                             "in place of our node, with the same arguments, environment and log; repeatable, "
+                             "one per role")
     parser.add_argument("--domain", type=int, default=None, metavar="N", help="ROS_DOMAIN_ID for every node (0-101)")
     parser.add_argument("--timeout", type=float, default=900.0, metavar="S",
                         help="wall-clock limit of the run, s (default 900; 0: none)")

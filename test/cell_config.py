@@ -17,9 +17,10 @@ def overlay(directory: Path, values: dict[str, Any]) -> Path:
     the defaults."""
     return write_parameter_file(directory / "cell.yaml", values)
 
-#: Summary keys that depend on the runner or the machine (wall time, the layers given), not on the cell.
+#: Summary keys that depend on the runner or the machine (wall time, the layers given, the nodes
+#: run by the user's commands), not on the cell.
 RUNNER_KEYS = {"wall_time_s", "real_time_factor", "graph", "stepping_real_time_factor", "params_files", "params_set",
-               "sim_steps"}
+               "sim_steps", "nodes"}
 
 
 def cell_result(summary: dict[str, Any]) -> dict[str, Any]:

@@ -14,6 +14,7 @@ from mcap_ros2.reader import read_ros2_messages
 
 from arms_cell.bag import BagError, read_bag
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.stamps import step_of_stamp
 from waiting import wait_until
 
 
@@ -51,6 +52,11 @@ def periods_written(bag: Path) -> int:
             return sum(1 for _ in read_bag(bag, topics.GROUND_TRUTH.name, allow_truncated=True))
     except (BagError, OSError, StopIteration):
         return 0
+
+
+def ground_truth_steps(bag: Path, dt: float = 1e-3) -> list[int]:
+    """The step of each ground truth in ``bag``, in the order written (dt: the run's period, s)."""
+    return [step_of_stamp(m.message.header.stamp, dt) for m in read_bag(bag, topics.GROUND_TRUTH.name)]
 
 
 def mcap_file(bag: Path) -> Path:

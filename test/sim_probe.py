@@ -17,11 +17,13 @@ from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from arms_cell_interfaces.msg import GroundTruth as GroundTruthMessage
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, Header
+from std_msgs.msg import Header
 from std_srvs.srv import SetBool
 
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.launch import node_environment
 from arms_cell.nodes.convert import stamp_of_step
 from arms_cell.nodes.qos import qos_of
@@ -53,8 +55,9 @@ class SimProbe:
             topic = topics.ARM_JOINTS[arm].name
             self.node.create_subscription(JointState, topic, self.states[arm].append, qos_of(topic))
         self.truths: list[list[float]] = []
-        self.node.create_subscription(Float64MultiArray, topics.GROUND_TRUTH.name,
-                                      lambda msg: self.truths.append(list(msg.data)), qos_of(topics.GROUND_TRUTH.name))
+        self.node.create_subscription(GroundTruthMessage, topics.GROUND_TRUTH.name,
+                                      lambda msg: self.truths.append(GroundTruth.of_message(msg, DT).encode()),
+                                      qos_of(topics.GROUND_TRUTH.name))
         # The pulling arm's writer has depth 1: a command on it is acknowledged at once (a deeper
         # one waits for its periodic heartbeat, 3 s), so the test can know the sim holds it.
         command_qos = qos_of(topics.CUTTING_COMMAND.name)

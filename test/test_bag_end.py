@@ -16,7 +16,7 @@ import pytest
 from arms_cell.bag import read_bag
 from arms_cell.config import load_cell_params
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.stamps import step_of_message
+from arms_cell.interfaces.stamps import step_of_stamp
 from cell_config import QUICK_MOVES, overlay
 
 pytestmark = pytest.mark.integration
@@ -40,7 +40,7 @@ def hogs() -> Iterator[None]:
 
 def steps_on(bag: Path, topic: str, dt: float) -> Counter:
     """How many messages of each step ``topic`` holds."""
-    return Counter(step_of_message(topic, m.message, dt) for m in read_bag(bag, [topic]))
+    return Counter(step_of_stamp(m.message.header.stamp, dt) for m in read_bag(bag, [topic]))
 
 
 def test_the_bag_holds_every_period_to_the_sims_last_under_a_cpu_hog_on_every_core(tmp_path, hogs) -> None:

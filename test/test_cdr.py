@@ -11,7 +11,6 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message
-from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from geometry_msgs.msg import Point
@@ -19,6 +18,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag.cdr import ENCAPSULATION, leading_stamp_ns, leads_with_time, serialize
 from arms_cell.config.camera import CameraParams
+from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import ns_of_step
 from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import FrameTransform
@@ -26,6 +26,8 @@ from arms_cell.nodes import convert
 from arms_cell.nodes.base import message_class
 from arms_cell.nodes.qos import LOCKSTEP_QOS
 from arms_cell.sim.cutting import BreakEvent, CutEvent, DamageEvent
+from arms_cell.supervisor.segment_codec import initial_tick
+from own_types import typestore
 
 DOMAIN = 77
 STEP = 1234
@@ -44,7 +46,9 @@ def samples() -> dict[str, object]:
         "pose": convert.pose_stamped(stamp, np.eye(3), points[0]),
         "wrench": convert.wrench_stamped(stamp, RNG.normal(size=6)),
         "error": convert.vector3_stamped(stamp, points[1]),
-        "truth": convert.float_array([float(STEP), np.nan, 80.0, 1e-300], "arms_cell/ground_truth/v1"),
+        "truth": convert.ground_truth(stamp, GroundTruth(
+            STEP, np.nan, 80, 1e-300, 0, 3, 1, 2, 0, 5e-4, (0.4, 0.2, 0.33), (0.1, -0.5, 0.3), 7, 0)),
+        "decision": convert.supervisor_decision(stamp, initial_tick(points[2], np.eye(3))),
         "cloud": convert.point_cloud(stamp, points),
         "path": convert.path(stamp, points),
         "no_path": convert.path(stamp, None),
@@ -125,7 +129,7 @@ def test_serialize_gives_the_bytes_fast_dds_delivers(executor: SingleThreadedExe
 
 def test_independent_readers_decode_the_bytes_exactly() -> None:
     """rosbags (its own CDR reader and message definitions) reads every sample, field for field."""
-    store = get_typestore(Stores.ROS2_JAZZY)
+    store = typestore()
     for name, message in samples().items():
         msg_type = f"{type(message).__module__.split('.')[0]}/msg/{type(message).__name__}"
         assert message_class(msg_type) is type(message)
@@ -146,6 +150,6 @@ def test_independent_readers_decode_the_bytes_exactly() -> None:
 def test_the_leading_stamp_is_read_from_the_bytes() -> None:
     for name, message in samples().items():
         stamped = leads_with_time(type(message))
-        assert stamped == (name not in ("truth", "links", "meat", "tf", "description")), name
+        assert stamped == (name not in ("links", "meat", "tf", "description")), name
         if stamped:
             assert leading_stamp_ns(serialize(message)) == ns_of_step(STEP, 1e-3)

@@ -1,5 +1,7 @@
-"""The two wire vectors of our own: the supervisor's decision (segment_codec) and the sim's
-ground truth, at their documented indices, exact both ways, and refused when malformed."""
+"""Our own two messages, the supervisor's decision and the sim's ground truth: their flat forms
+at their documented indices, exact both ways and refused when malformed; and their messages
+(arms_cell_interfaces), exact both ways, with the constants the package's codes use, decoded by
+name by an independent reader (rosbags) from the installed definitions."""
 
 from __future__ import annotations
 
@@ -9,9 +11,14 @@ import math
 import numpy as np
 import pytest
 
+from arms_cell_interfaces.msg import KnifeMotion, SupervisorDecision
+from rclpy.serialization import deserialize_message, serialize_message
+
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import R_INIT, PassageTrajectory
 from arms_cell.interfaces.ground_truth import COLUMNS, WIDTH, GroundTruth
+from arms_cell.interfaces.stamps import ns_of_step
+from arms_cell.nodes import convert
 from arms_cell.supervisor.passages import Phase, Segment
 from arms_cell.supervisor.segment_codec import (
     MOVE,
@@ -22,8 +29,11 @@ from arms_cell.supervisor.segment_codec import (
     decode,
     encode,
     initial_tick,
+    values_of_message,
 )
+from own_types import typestore
 
+DT = 1e-3  # s, the control period
 
 
 def rotation(axis: list[float], angle: float) -> np.ndarray:
@@ -185,3 +195,59 @@ def test_off_the_object_the_guide_error_and_clearance_are_none(value: float) -> 
 def test_a_ground_truth_one_value_short_is_refused() -> None:
     with pytest.raises(ValueError, match=f"has {WIDTH - 1} values, {WIDTH} needed"):
         GroundTruth.decode(truth(0.0, 0.0).encode()[:-1])
+
+
+# -- on the wire: arms_cell_interfaces ---------------------------------------------------------
+
+def test_the_messages_constants_are_the_codes_the_package_uses() -> None:
+    assert [getattr(SupervisorDecision, f"PHASE_{phase.name}") for phase in PHASES] == list(range(len(PHASES)))
+    assert (KnifeMotion.KIND_MOVE, KnifeMotion.KIND_PASSAGE) == (MOVE, PASSAGE)
+
+
+@pytest.mark.parametrize("phase", list(Phase))
+@pytest.mark.parametrize("segment", [MOVE_SEGMENT, PASSAGE_SEGMENT], ids=["move", "passage"])
+def test_a_decision_message_carries_the_vector_exactly(phase: Phase, segment: Segment) -> None:
+    """Through the message and its CDR bytes, the decision comes back to the same float64s (the
+    graph must plan what the in-process runner plans); the step travels as the header's stamp."""
+    for pulling in (True, False):
+        vector = encode(123456, phase, 4, 0.3125, segment, pulling)
+        stamp = convert.stamp_of_step(123456, DT)
+        msg = convert.supervisor_decision(stamp, decode(vector))
+        assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == (123, 456_000_000, "world")
+        wire = deserialize_message(serialize_message(msg), SupervisorDecision)
+        assert values_of_message(wire, DT) == vector
+
+
+def test_a_decision_message_of_an_unknown_motion_kind_is_refused() -> None:
+    msg = convert.supervisor_decision(convert.stamp_of_step(3, DT), decode(encode(3, Phase.CUT, 1, 0.3, PASSAGE_SEGMENT)))
+    msg.motion.kind = 7
+    with pytest.raises(SegmentDecodeError, match="motion kind 7.0"):
+        decode(values_of_message(msg, DT))
+
+
+@pytest.mark.parametrize(("guide_error", "face_clearance"), [(-0.0021, 0.004), (math.nan, math.nan)])
+def test_a_ground_truth_message_round_trips(guide_error: float, face_clearance: float) -> None:
+    sent = truth(guide_error, face_clearance)
+    msg = convert.ground_truth(convert.stamp_of_step(sent.step, DT), sent)
+    got = GroundTruth.of_message(deserialize_message(serialize_message(msg), type(msg)), DT)
+    for field in dataclasses.fields(GroundTruth):
+        np.testing.assert_equal(getattr(got, field.name), getattr(sent, field.name), err_msg=field.name)
+
+
+def test_an_independent_reader_decodes_both_messages_by_name() -> None:
+    """rosbags, from the .msg files `make setup` installs (what a bag's schema carries), reads
+    the fields by their names and units."""
+    store = typestore()
+    tick = decode(encode(2500, Phase.CUT, 2, 0.34, PASSAGE_SEGMENT))
+    decision = store.deserialize_cdr(serialize_message(convert.supervisor_decision(convert.stamp_of_step(2500, DT), tick)),
+                                     "arms_cell_interfaces/msg/SupervisorDecision")
+    assert (decision.header.stamp.sec, decision.header.stamp.nanosec) == (2, 500_000_000)
+    assert (decision.phase, decision.passage, decision.depth) == (SupervisorDecision.PHASE_CUT, 2, 0.34)
+    assert decision.motion.kind == KnifeMotion.KIND_PASSAGE
+    assert decision.motion.line_coefficients.tolist() == [0.2, 0.05, -0.3]
+    assert (decision.motion.x_start, decision.motion.x_end, decision.motion.knife_height) == (0.25, 0.55, 0.34)
+    sent = truth(-0.0021, 0.004)
+    got = store.deserialize_cdr(serialize_message(convert.ground_truth(convert.stamp_of_step(sent.step, DT), sent)),
+                                "arms_cell_interfaces/msg/GroundTruth")
+    assert got.header.stamp.sec * 10**9 + got.header.stamp.nanosec == ns_of_step(sent.step, DT)
+    assert (got.links_cut, got.guide_error, got.knife_position.z) == (37, -0.0021, 0.355)

@@ -30,7 +30,7 @@ from mcap.stream_reader import StreamReader
 from arms_cell.bag import read_bag
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, overlay
-from cell_runs import (count_with_three_readers, mcap_file, node_pid, periods_written, processes_of, repair, start_cell,
+from cell_runs import (count_with_three_readers, ground_truth_steps, mcap_file, node_pid, periods_written, processes_of, repair, start_cell,
                        wait_for_log)
 from waiting import wait_until
 
@@ -99,7 +99,7 @@ def test_a_node_killed_stopped_or_terminated_is_named_the_arms_held_nothing_left
         assert "was damaged" in repair(bag, tmp_path / "repaired")
         bag = tmp_path / "repaired"
     assert count_with_three_readers(bag) > 0
-    steps = [int(m.message.data[0]) for m in read_bag(bag, topics.GROUND_TRUTH.name)]
+    steps = ground_truth_steps(bag)
     assert steps and steps == list(range(len(steps)))  # every period from the start, each once
     if node != "recorder" and not sim_killed:  # the bag holds the sim's final period
         assert summary["steps"] == summary["sim_steps"] == steps[-1], summary

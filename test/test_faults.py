@@ -17,7 +17,7 @@ from arms_cell.bag import read_bag
 from arms_cell.launch import node_environment
 from arms_cell.interfaces import topics
 from cell_config import QUICK_MOVES, overlay
-from cell_runs import count_with_three_readers, processes_of, repair, start_cell, wait_for_log
+from cell_runs import count_with_three_readers, ground_truth_steps, processes_of, repair, start_cell, wait_for_log
 from sim_probe import ARMS, SimProbe
 from waiting import wait_until
 
@@ -179,7 +179,7 @@ def test_a_full_disk_ends_the_recording_with_a_clear_error_the_arms_held_and_the
     assert "arms held" in (out / "logs" / "sim.log").read_text()
     assert "was damaged" in repair(out / "bag", tmp_path / "repaired")
     assert count_with_three_readers(tmp_path / "repaired") > 0
-    steps = [int(m.message.data[0]) for m in read_bag(tmp_path / "repaired", topics.GROUND_TRUTH.name)]
+    steps = ground_truth_steps(tmp_path / "repaired")
     assert steps and steps == list(range(len(steps)))  # every period from the start, up to the full disk
 
 
@@ -276,7 +276,7 @@ def test_a_second_cell_on_the_domain_of_a_running_one_is_refused_and_mixes_nothi
     assert (second / "run" / "logs").exists() is not by_launcher
     assert running.returncode == 1, stderr  # the first ran on to run.max_sim_time, undisturbed
     assert "rejected command" not in (first / "run" / "logs" / "sim.log").read_text()
-    steps = [int(m.message.data[0]) for m in read_bag(first / "run" / "bag", topics.GROUND_TRUTH.name)]
+    steps = ground_truth_steps(first / "run" / "bag")
     assert steps == list(range(2001))  # one sim, each state once
     assert json.loads((first / "run" / "summary.json").read_text())["outcome"] == "stopped at max_sim_time"
 

@@ -22,6 +22,7 @@ from arms_cell.config import load_cell_params
 from arms_cell.config.files import write_parameter_file
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.ground_truth import GroundTruth
+from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes.base import SERVE_PERIOD, logged_counters
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from cell_config import QUICK_MOVES, cell_result, overlay
@@ -56,16 +57,27 @@ def test_launcher_separates_the_muscles_and_exits_0(graph_run) -> None:
 
 
 def test_bag_opens_with_independent_readers_and_counts_every_period(graph_run) -> None:
-    out, _, _ = graph_run
+    out, config, _ = graph_run
     bag = out / "bag"
+    dt = load_cell_params([config]).dt
     from rosbags.highlevel import AnyReader
 
+    passages: dict[int, int] = {}  # by rosbags, from the schemas the bag carries
     with AnyReader([bag]) as reader:
-        decoded = sum(1 for connection, _, raw in reader.messages() if reader.deserialize(raw, connection.msgtype))
+        decoded = 0
+        for connection, _, raw in reader.messages():
+            msg = reader.deserialize(raw, connection.msgtype)
+            decoded += 1
+            if connection.topic == topics.SEGMENT.name:
+                assert connection.msgtype == "arms_cell_interfaces/msg/SupervisorDecision"
+                passages[step_of_stamp(msg.header.stamp, dt)] = msg.passage
     counts = topic_counts(bag)
     assert decoded == sum(counts.values())
     assert sum(1 for _ in read_bag(bag)) == decoded  # mcap + mcap_ros2 decode all of them too
-    truth = [GroundTruth.decode(m.message.data) for m in read_bag(bag, topics.GROUND_TRUTH.name)]
+    assert passages == {step_of_stamp(m.message.header.stamp, dt): m.message.passage
+                        for m in read_bag(bag, topics.SEGMENT.name)}
+    assert set(passages.values()) == set(range(6)), "passages 0 (before the first) to 5 by name"
+    truth = [GroundTruth.of_message(m.message, dt) for m in read_bag(bag, topics.GROUND_TRUTH.name)]
     last_step = truth[-1].step
     # states t_0 .. t_N are published for N periods; every one is in the bag, none twice
     assert counts[topics.CUTTING_JOINTS.name] == counts[topics.GROUND_TRUTH.name] == last_step + 1
@@ -138,7 +150,9 @@ def test_the_graphs_cut_events_carry_their_passage(graph_run) -> None:
     supervisor's of step k - d - 2 (d = sim.command_delay, arms_cell.cell.timing)."""
     out, config, _ = graph_run
     bag = out / "bag"
-    passage_of = {int(m.message.data[0]): int(m.message.data[2]) for m in read_bag(bag, topics.SEGMENT.name)}
+    dt = load_cell_params([config]).dt
+    passage_of = {step_of_stamp(m.message.header.stamp, dt): m.message.passage
+                  for m in read_bag(bag, topics.SEGMENT.name)}
     cuts = [{kv.key: kv.value for kv in status.values}
             for message in read_bag(bag, topics.SIM_EVENTS.name) for status in message.message.status
             if status.name == "arms_cell/sim/cut"]

@@ -122,10 +122,10 @@ def test_tf2_msgs_type_hash_is_jazzys(tf_message: type) -> None:
 
 
 def _fix_cmake_exports() -> Any:
-    """resource/tf2_msgs/fix_cmake_exports.py as a module (it is a script, not in a package)."""
+    """resource/rosidl_build/fix_cmake_exports.py as a module (it is a script, not in a package)."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("fix_cmake_exports", ROOT / "resource/tf2_msgs/fix_cmake_exports.py")
+    spec = importlib.util.spec_from_file_location("fix_cmake_exports", ROOT / "resource/rosidl_build/fix_cmake_exports.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -41,7 +41,8 @@ def started(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, scripts: dict[str, 
         launch.Launcher, list[launch.NodeProcess]]:
     """A launcher whose nodes are ``python -c`` children, node ``name`` running ``scripts[name]``,
     and those nodes, started."""
-    monkeypatch.setattr(launch, "node_command", lambda name, params_file: [sys.executable, "-c", scripts[name]])
+    monkeypatch.setattr(launch, "node_command",
+                        lambda name, params_file, program=None: [sys.executable, "-c", scripts[name]])
     (tmp_path / "logs").mkdir()
     launcher = launch.Launcher(argparse.Namespace(out=tmp_path, domain=None))
     return launcher, [launcher.start(name, tmp_path / "params.yaml") for name in scripts]

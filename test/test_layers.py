@@ -29,7 +29,8 @@ LAYERS: list[set[str]] = [
 LAYER_OF = {name: index for index, names in enumerate(LAYERS) for name in names}
 #: Below the nodes nothing may import these (the core is plain Python over numpy/scipy/pinocchio).
 ROS_MODULES = ("rclpy", "rcl_interfaces", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs",
-               "nav_msgs", "std_srvs", "visualization_msgs", "diagnostic_msgs", "rosgraph_msgs", "tf2_msgs")
+               "nav_msgs", "std_srvs", "visualization_msgs", "diagnostic_msgs", "rosgraph_msgs", "tf2_msgs",
+               "arms_cell_interfaces")
 
 
 def unit_of(path: Path) -> str:

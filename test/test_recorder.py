@@ -21,7 +21,7 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Pose, PoseStamped, Vector3, Wrench, WrenchStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped, Vector3, Wrench, WrenchStamped
 from mcap.reader import make_reader
 from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import ParameterType
@@ -34,8 +34,9 @@ from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, Header
+from std_msgs.msg import Header
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag import load_metadata, read_bag, topic_counts
@@ -79,7 +80,7 @@ def _mixed(i: int) -> list[tuple[str, Any]]:
         ("/pulling_arm/wrench", WrenchStamped(header=header, wrench=Wrench(
             force=Vector3(x=0.0, y=100.0 + i, z=-3.5), torque=Vector3(x=0.25)))),
         ("/clock", Clock(clock=_stamp(i))),
-        ("/sim/ground_truth", Float64MultiArray(data=[float(i), 0.001, 40.0, 0.02])),
+        ("/tf", TFMessage(transforms=[TransformStamped(header=header, child_frame_id=f"tool_{i}")])),
         ("/sim/link_markers", MarkerArray(markers=[Marker(
             header=header, ns="links", id=i, type=Marker.LINE_LIST,
             points=[Point(x=0.5 * p, z=0.27) for p in range(4)])])),
@@ -238,7 +239,7 @@ def test_records_every_message_and_stops_on_sigint(
         cls = type(messages[0])
         assert [deserialize_message(raw, cls) for _, raw in got[topic]] == messages, topic
         times = [log_time for log_time, _ in got[topic]]
-        if topic in ("/sim/ground_truth", "/sim/link_markers"):  # no header: reception time
+        if topic in ("/tf", "/sim/link_markers"):  # no header: reception time
             assert all(start_ns <= t <= end_ns for t in times) and times == sorted(times)
         elif topic == "/clock":
             assert times == [_ns(m.clock) for m in messages]
@@ -290,22 +291,22 @@ def test_stop_service_closes_the_bag_and_sim_time_stamps_unstamped_messages(
     bag = tmp_path / "run"
     recorders.append(recorder := Recorder(
         tmp_path, 63, f"recorder.output:={bag}",
-        "recorder.topics:=[/clock,/sim/ground_truth,/sim/link_markers]", sim_time=True))
+        "recorder.topics:=[/clock,/tf,/sim/link_markers]", sim_time=True))
     recorder.wait_ready(bag)
     now = Time(sec=5, nanosec=123_000)
     with peer(63, monkeypatch) as node:
-        publishers = _publishers(node, {"/clock": Clock, "/sim/ground_truth": Float64MultiArray,
+        publishers = _publishers(node, {"/clock": Clock, "/tf": TFMessage,
                                         "/sim/link_markers": MarkerArray}, ONE_MESSAGE_QOS)
         publishers["/clock"].publish(Clock(clock=now))
         # The recorder's node has the clock message before the unstamped ones are published:
         # its recording reader acknowledged it, its time source's (best-effort) reader got the
         # same delivery and is handled first (the executor takes subscriptions in creation order).
         _assert_acked(publishers["/clock"])
-        publishers["/sim/ground_truth"].publish(Float64MultiArray(data=[1.0, 2.0]))
+        publishers["/tf"].publish(TFMessage())
         publishers["/sim/link_markers"].publish(MarkerArray())
         # Queued messages are not recorded once the stop service answers: the recorder's readers
         # hold both before the request is sent (its executor takes subscriptions before services).
-        _assert_acked(publishers["/sim/ground_truth"], publishers["/sim/link_markers"])
+        _assert_acked(publishers["/tf"], publishers["/sim/link_markers"])
         client = node.create_client(Trigger, STOP_SERVICE)
         assert client.wait_for_service(timeout_sec=10.0)
         future = client.call_async(Trigger.Request())
@@ -319,7 +320,7 @@ def test_stop_service_closes_the_bag_and_sim_time_stamps_unstamped_messages(
         assert recorder.wait() == 0, recorder.stderr()
     got = _bag_messages(bag)
     assert {topic: [t for t, _ in m] for topic, m in got.items()} == {
-        "/clock": [_ns(now)], "/sim/ground_truth": [_ns(now)], "/sim/link_markers": [_ns(now)]}
+        "/clock": [_ns(now)], "/tf": [_ns(now)], "/sim/link_markers": [_ns(now)]}
     _assert_indexed(bag, 3)
 
 

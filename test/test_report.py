@@ -19,7 +19,7 @@ from matplotlib.image import imread
 from nav_msgs.msg import Path as PathMsg
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Float64MultiArray, String
+from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arms_cell.bag import BagWriter
@@ -27,6 +27,7 @@ from arms_cell.config.cell import ARM_NAMES, load_cell_params
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import R_INIT, PassageTrajectory
 from arms_cell.interfaces import topics
+from arms_cell.nodes import convert
 from arms_cell.report import load_run
 from arms_cell.report.cli import main
 from arms_cell.interfaces.ground_truth import GroundTruth
@@ -42,7 +43,7 @@ from arms_cell.report.scenes import (
 )
 from arms_cell.resources import resolve_data_file
 from arms_cell.supervisor.passages import Phase, Segment
-from arms_cell.supervisor.segment_codec import encode
+from arms_cell.supervisor.segment_codec import SupervisorTick, decode, encode
 
 NS_PER_STEP = 1_000_000  # the default control period, 1 ms
 COEFFS = (0.3, -0.4, 0.5)  # y = a0 + a1 x + a2 x^2 of both passages
@@ -89,14 +90,14 @@ def _stamp(step: int) -> Time:
     return Time(sec=0, nanosec=step * NS_PER_STEP)
 
 
-def _segment(step: int, phase: Phase, passage: int, depth: float) -> list[float]:
+def _segment(step: int, phase: Phase, passage: int, depth: float) -> SupervisorTick:
     if phase is Phase.CUT:
         motion = PassageTrajectory(COEFFS, X_START, X_END, depth - 0.001, 0.2)
     else:
         p = np.array([X_START, _y(X_START), 0.4])
         motion = LinearMove(p, p, R_INIT, R_INIT, 1e-3)
     t0 = next(first for first, _, ph, pa, _ in PLAN if ph is phase and pa == passage) * 1e-3
-    return encode(step, phase, passage, depth, Segment(phase, t0, motion, passage))
+    return decode(encode(step, phase, passage, depth, Segment(phase, t0, motion, passage)))
 
 
 def _messages(step: int, intact: int) -> list[tuple[str, object]]:
@@ -114,8 +115,8 @@ def _messages(step: int, intact: int) -> list[tuple[str, object]]:
     wrench = WrenchStamped()
     wrench.header.stamp = _stamp(step)
     wrench.wrench.force.y = FORCES[passage][k % 2] if cutting else 100.0
-    out = [(topics.SEGMENT.name, Float64MultiArray(data=_segment(step, phase, passage, depth))),
-           (topics.GROUND_TRUTH.name, Float64MultiArray(data=truth.encode())),
+    out = [(topics.SEGMENT.name, convert.supervisor_decision(_stamp(step), _segment(step, phase, passage, depth))),
+           (topics.GROUND_TRUTH.name, convert.ground_truth(_stamp(step), truth)),
            (topics.WRENCH.name, wrench)]
     if step % CAMERA_EVERY == 0:
         line = PathMsg()

@@ -21,9 +21,9 @@ from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.arrays import points_of_cloud, points_of_path
 from arms_cell.interfaces.ground_truth import GroundTruth
-from arms_cell.interfaces.stamps import STEP_CARRYING_TOPICS, step_of_message, step_of_stamp
+from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
-from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, initial_tick
+from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, initial_tick, values_of_message
 from arms_cell.vision.camera import Camera
 
 NEEDED = [topics.SEGMENT.name, topics.GROUND_TRUTH.name, topics.WRENCH.name]
@@ -34,11 +34,15 @@ def _by_step(bag: Path, dt: float) -> tuple[dict[str, dict[int, Any]], dict[int,
     states: dict[int, Any] = {}
     for message in read_bag(bag, NEEDED + [topics.SUPERVISOR_STATE.name], allow_truncated=True):
         msg = message.message
+        step = step_of_stamp(msg.header.stamp, dt)
         if message.topic == topics.SUPERVISOR_STATE.name:
-            states[step_of_stamp(msg.header.stamp, dt)] = msg
+            states[step] = msg
+        elif message.topic == topics.SEGMENT.name:
+            streams[message.topic][step] = values_of_message(msg, dt)
+        elif message.topic == topics.GROUND_TRUTH.name:
+            streams[message.topic][step] = GroundTruth.of_message(msg, dt)
         else:
-            carried = message.topic in STEP_CARRYING_TOPICS
-            streams[message.topic][step_of_message(message.topic, msg, dt)] = list(msg.data) if carried else msg
+            streams[message.topic][step] = msg
     return streams, states
 
 
@@ -59,7 +63,7 @@ def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTrut
     decode = TickDecoder()
     for k in steps:
         tick = decode(streams[topics.SEGMENT.name][k])
-        truth = GroundTruth.decode(streams[topics.GROUND_TRUTH.name][k])
+        truth = streams[topics.GROUND_TRUTH.name][k]
         wrench = streams[topics.WRENCH.name][k].wrench.force
         position = np.array(truth.pulling_position)
         out.append(StepSample(
@@ -70,7 +74,7 @@ def samples(bag: Path, params: CellParams) -> tuple[list[StepSample], GroundTrut
             knife_z=truth.knife_position[2], face_clearance=truth.face_clearance_or_none,
         ))
     truths = streams[topics.GROUND_TRUTH.name]
-    return out, GroundTruth.decode(truths[max(truths)]) if truths else None, last_state
+    return out, truths[max(truths)] if truths else None, last_state
 
 
 def camera_line_figures(bag: Path, params: CellParams, end: int) -> CameraLineFigures:
@@ -86,7 +90,7 @@ def camera_line_figures(bag: Path, params: CellParams, end: int) -> CameraLineFi
     for message in read_bag(bag, [topics.SEGMENT.name, *streams], allow_truncated=True):
         msg = message.message
         if message.topic == topics.SEGMENT.name:
-            tick = decode(list(msg.data))
+            tick = decode(values_of_message(msg, dt))
             ticks[tick.step] = tick
         else:
             streams[message.topic][step_of_stamp(msg.header.stamp, dt)] = msg

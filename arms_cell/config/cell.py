@@ -142,6 +142,9 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
 #: the sim first); camera_controller runs with ``vision.source: camera`` only.
 CELL_NODES = ("recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "camera_controller",
               "sim")
+#: The roles of the graph a node of the user's may take (``cell --node ROLE=COMMAND``): every node
+#: but the recorder, which keeps the run's books.
+REPLACEABLE_ROLES = tuple(name for name in CELL_NODES if name != "recorder")
 
 
 def load_cell_params(files: Iterable[str | Path] = (), assignments: Iterable[str] = (),

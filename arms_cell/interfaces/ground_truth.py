@@ -1,8 +1,10 @@
-"""The sim's ground truth of each period, and its wire format on /sim/ground_truth.
+"""The sim's ground truth of each period (/sim/ground_truth), and its flat row.
 
-On the wire it is a std_msgs/Float64MultiArray whose layout label is :data:`LAYOUT_LABEL`
-and whose data are the fields of :class:`GroundTruth` in order, a position taking three
-values (x, y, z). Later layouts may append values; readers take the columns they know.
+On the wire it is an arms_cell_interfaces/msg/GroundTruth: the fields of :class:`GroundTruth`
+by name, the step as the header's stamp, the positions as geometry_msgs/Point
+(:meth:`GroundTruth.of_message` reads one). For tables of many periods (the report) a ground
+truth is also a flat float row: its fields in order, a position taking three values (x, y, z);
+:data:`COLUMNS` says where each lies.
 """
 
 from __future__ import annotations
@@ -11,9 +13,11 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 
-LAYOUT_LABEL = "arms_cell/ground_truth/v1"
+from arms_cell.interfaces.stamps import step_of_stamp
 
 
 @dataclass(frozen=True)
@@ -36,8 +40,18 @@ class GroundTruth:
     limit_crossings_pulling: int
     face_clearance: float = math.nan  # m, knife to the nearer face where the valley is wider than 2d; else NaN
 
+    @classmethod
+    def of_message(cls, msg: Any, dt: float) -> GroundTruth:
+        """The ground truth of a GroundTruth message (rclpy's, or one a bag reader decoded: any
+        object with its fields); the step is its stamp's."""
+        kwargs: dict[str, Any] = {"step": step_of_stamp(msg.header.stamp, dt)}
+        for f in dataclasses.fields(cls)[1:]:
+            value = getattr(msg, f.name)
+            kwargs[f.name] = (value.x, value.y, value.z) if f.name in _VECTORS else value
+        return cls(**kwargs)
+
     def encode(self) -> list[float]:
-        """The wire vector (floats, positions flattened)."""
+        """The flat row (floats, positions flattened)."""
         data: list[float] = []
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
@@ -49,9 +63,9 @@ class GroundTruth:
 
     @classmethod
     def decode(cls, data: list[float] | np.ndarray) -> GroundTruth:
-        """The ground truth of a wire vector (at least :data:`WIDTH` values)."""
+        """The ground truth of a flat row (at least :data:`WIDTH` values)."""
         if len(data) < WIDTH:
-            raise ValueError(f"ground truth vector has {len(data)} values, {WIDTH} needed ({LAYOUT_LABEL})")
+            raise ValueError(f"ground truth row has {len(data)} values, {WIDTH} needed")
         kwargs = {}
         for f in dataclasses.fields(cls):
             column = COLUMNS[f.name]
@@ -90,7 +104,7 @@ def _columns() -> dict[str, int | slice]:
     return columns
 
 
-#: Where each field lies in the wire vector: an index, or a slice for a position.
+#: Where each field lies in the flat row: an index, or a slice for a position.
 COLUMNS: dict[str, int | slice] = _columns()
 #: Values in a vector of this layout.
 WIDTH = max(c.stop if isinstance(c, slice) else c + 1 for c in COLUMNS.values())

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Protocol
-
-from arms_cell.interfaces.topics import GROUND_TRUTH, SEGMENT
+from typing import Protocol
 
 NS_PER_S = 1_000_000_000
 
@@ -35,13 +33,3 @@ def step_of_stamp(stamp: Stamp, dt: float) -> int:
     """The step k a stamp carries."""
     return step_of_ns(stamp.sec * NS_PER_S + stamp.nanosec, dt)
 
-
-#: The per-period topics (std_msgs/Float64MultiArray) that carry their state's step as their
-#: first value rather than in a header's stamp.
-STEP_CARRYING_TOPICS = frozenset({GROUND_TRUTH.name, SEGMENT.name})
-
-
-def step_of_message(topic: str, msg: Any, dt: float) -> int:
-    """The step of the state a per-period message of ``topic`` belongs to: the step it carries,
-    or its header's stamp."""
-    return int(msg.data[0]) if topic in STEP_CARRYING_TOPICS else step_of_stamp(msg.header.stamp, dt)

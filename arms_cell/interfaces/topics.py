@@ -53,12 +53,11 @@ DEPTH_IMAGE = Topic("/camera/depth/image_raw", "sensor_msgs/msg/Image", "camera 
                     "its depth image, 32FC1, m along the optical axis (NaN: nothing seen), same frame and stamp")
 CAMERA_INFO = Topic("/camera/color/camera_info", "sensor_msgs/msg/CameraInfo", "camera rate",
                     "the camera's intrinsics (pinhole, no distortion), one per image")
-GROUND_TRUTH = Topic("/sim/ground_truth", "std_msgs/msg/Float64MultiArray", "1 kHz",
-                     "per period: step, knife-to-true-valley error (m, NaN off the object), links intact, "
-                     "pulling speed (m/s), damage events, links cut, links broken, torque clamps (cut, pull), "
-                     "max damage depth (m), knife tip xyz (m), pulling frame xyz (m), "
-                     "periods with a joint beyond its limit (cut, pull), knife clearance to the nearer face where the "
-                     "valley is wider than 2d (m, else NaN) (layout: arms_cell.interfaces.ground_truth)")
+GROUND_TRUTH = Topic("/sim/ground_truth", "arms_cell_interfaces/msg/GroundTruth", "1 kHz",
+                     "per period, for measuring only: knife-to-true-valley error (m, NaN off the object), links "
+                     "intact, cut and broken, pulling speed (m/s), damage events and depth (m), torque clamps and "
+                     "joint-limit crossings of each arm, knife and pulling frame positions (m), knife clearance to "
+                     "the nearer face (m)")
 SIM_EVENTS = Topic("/sim/events", "diagnostic_msgs/msg/DiagnosticArray", "on event",
                    "each link cut (link, passage, knife xyz), link broken (tension) and knife entry into a "
                    "muscle (passage, depth), one status per event, stamped with the state after it")
@@ -94,8 +93,9 @@ DESIRED_PATH_MARKER = Topic("/cutting_arm/desired_path_marker", "visualization_m
                             "the knife's planned motion of the current segment, as a line strip")
 TRACKING_ERROR = Topic("/cutting_arm/tracking_error", "geometry_msgs/msg/Vector3Stamped", "100 Hz",
                        "knife position error to its (corrected) set point, m")
-SEGMENT = Topic("/supervisor/segment", "std_msgs/msg/Float64MultiArray", "1 kHz",
-                "the supervisor's decision of each period (layout: arms_cell.supervisor.segment_codec)")
+SEGMENT = Topic("/supervisor/segment", "arms_cell_interfaces/msg/SupervisorDecision", "1 kHz",
+                "the supervisor's decision of each period: phase, passage, depth, pull on or off, the knife's "
+                "motion (a straight move or a passage along the fitted guide line)")
 SUPERVISOR_STATE = Topic("/supervisor/state", "diagnostic_msgs/msg/DiagnosticArray", "on change + 2 Hz",
                          "phase, passage, depth, links intact, failure reason")
 
@@ -129,7 +129,7 @@ RESET_SERVICE = "/sim/reset"  # std_srvs/srv/Trigger: back to the initial state
 PAUSE_SERVICE = "/sim/pause"  # std_srvs/srv/SetBool: true pauses, false resumes
 
 #: The topics every state and its answers put on the wire, one message per period each,
-#: stamped with the state's time (/sim/ground_truth and /supervisor/segment carry its step):
+#: stamped with the state's time:
 #: the sim's, then the other nodes' answers (which a safe stop's hold does not wait for).
 STATE_TOPICS = (CUTTING_JOINTS, PULLING_JOINTS, CAMERA_JOINTS, WRENCH, GROUND_TRUTH)
 PER_PERIOD_TOPICS = (*STATE_TOPICS, CUTTING_COMMAND, PULLING_COMMAND, CAMERA_COMMAND, SEGMENT)

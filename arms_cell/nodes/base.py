@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from arms_cell_interfaces.msg import SupervisorDecision
 from rclpy.callback_groups import CallbackGroup
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -27,7 +28,6 @@ from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
-from std_msgs.msg import Float64MultiArray
 
 from arms_cell.cell.timing import Decisions
 from arms_cell.config.cell import CellParams
@@ -37,7 +37,7 @@ from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
 from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
 from arms_cell.nodes.qos import qos_of
-from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick
+from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick, values_of_message
 
 
 def message_class(msg_type: str) -> type:
@@ -428,10 +428,10 @@ def follow_supervisor(node: DrainingNode, params: CellParams) -> tuple[Decisions
     decisions = Decisions(initial_tick(position, rotation))
     decode = TickDecoder()
 
-    def store(msg: Float64MultiArray) -> None:
+    def store(msg: SupervisorDecision) -> None:
         try:
-            decisions.add(decode(msg.data))
+            decisions.add(decode(values_of_message(msg, params.dt)))
         except ArmsCellError as exc:
             node.get_logger().warning(f"ignored supervisor segment: {exc}", throttle_duration_sec=1.0)
 
-    return decisions, node.subscribe(Float64MultiArray, SEGMENT.name, store)
+    return decisions, node.subscribe(SupervisorDecision, SEGMENT.name, store)

@@ -15,15 +15,21 @@ from geometry_msgs.msg import (Point, Pose, PoseStamped, Quaternion, Transform, 
                                Vector3Stamped, Wrench, WrenchStamped)
 from nav_msgs.msg import Path
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2, PointField
-from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension
+from std_msgs.msg import ColorRGBA, Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
+from arms_cell_interfaces.msg import GroundTruth as GroundTruthMessage
+from arms_cell_interfaces.msg import KnifeMotion, SupervisorDecision
+
+from arms_cell.control.motion import LinearMove
 from arms_cell.interfaces.arrays import IMAGE_ENCODINGS, pixels_of_image, points_of_cloud, points_of_path  # noqa: F401
+from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 from arms_cell.model.camera import PinholeCamera
 from arms_cell.model.frames import FrameTransform
 from arms_cell.sim.cutting import BreakEvent, CutEvent, DamageEvent
+from arms_cell.supervisor.segment_codec import MOVE, PASSAGE, PHASES, SupervisorTick
 
 WORLD_FRAME = "world"
 
@@ -135,10 +141,30 @@ def camera_info(stamp: Time, frame: str, camera: PinholeCamera) -> CameraInfo:
                       r=list(info["r"]), p=list(info["p"]))
 
 
-def float_array(values, label: str) -> Float64MultiArray:
-    msg = Float64MultiArray(data=[float(v) for v in values])
-    msg.layout.dim = [MultiArrayDimension(label=label, size=len(msg.data), stride=len(msg.data))]
-    return msg
+def supervisor_decision(stamp: Time, tick: SupervisorTick) -> SupervisorDecision:
+    """The supervisor's decision (the stamp: of the state it answers); every number as float64."""
+    segment, motion = tick.segment, tick.segment.motion
+    knife = KnifeMotion(t0=float(segment.t0), duration=float(motion.duration))
+    if isinstance(motion, LinearMove):
+        knife.kind = MOVE
+        knife.start, knife.end = point(motion.p0), point(motion.p1)
+        knife.start_rotation = [float(v) for v in motion.r0.reshape(-1)]
+        knife.end_rotation = [float(v) for v in motion.r1.reshape(-1)]
+    else:
+        knife.kind = PASSAGE
+        knife.line_coefficients = [float(v) for v in motion.coeffs]
+        knife.x_start, knife.x_end = float(motion.start[0]), float(motion.end[0])
+        knife.knife_height = float(motion.depth)
+    return SupervisorDecision(header=header(stamp), phase=PHASES.index(tick.phase), passage=tick.passage,
+                              depth=float(tick.depth), pulling=tick.pulling, motion=knife)
+
+
+def ground_truth(stamp: Time, truth: GroundTruth) -> GroundTruthMessage:
+    """The sim's ground truth of a state (the stamp: the state's)."""
+    fields = {name: getattr(truth, name) for name in GroundTruthMessage.get_fields_and_field_types()
+              if name != "header"}
+    fields["knife_position"], fields["pulling_position"] = point(truth.knife_position), point(truth.pulling_position)
+    return GroundTruthMessage(header=header(stamp), **fields)
 
 
 def diagnostic_status(name: str, message: str, values: dict[str, object],

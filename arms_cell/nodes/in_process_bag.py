@@ -8,8 +8,7 @@ runner's values, turns them into CDR bytes with :func:`arms_cell.bag.cdr.seriali
 graph, no rclpy) and writes those on the recorder's topics (``recorder.topics``) with the
 recorder's offered QoS, compression and chunking and the run's parameter file in the bag's
 metadata. The time axis is the recorder's: a message that starts with a stamp is logged at its
-stamp; the others (/sim/ground_truth, /supervisor/segment, /tf, /tf_static, the robot
-descriptions) at the sim time of the state they answer, which the graph's recorder reads from
+stamp; the others (/tf, /tf_static, the robot descriptions) at the sim time of the state they answer, which the graph's recorder reads from
 /clock on reception (there, up to ``sim.clock_period`` earlier).
 
 Compared with the graph's bag of the same run, this one lacks the answers to the state the run

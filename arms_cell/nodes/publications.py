@@ -21,12 +21,10 @@ from arms_cell.cell.tasks import CuttingCommand
 from arms_cell.cell.timing import camera_schedule
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.ground_truth import LAYOUT_LABEL as GROUND_TRUTH_LAYOUT
 from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.supervisor.passages import Phase, Supervisor
-from arms_cell.supervisor.segment_codec import LAYOUT_LABEL as SEGMENT_LAYOUT
-from arms_cell.supervisor.segment_codec import SupervisorTick, encode_decision
+from arms_cell.supervisor.segment_codec import SupervisorTick, decision_of
 
 if TYPE_CHECKING:  # the scene (PyBullet) is the sim's alone: the other nodes do not import it
     from arms_cell.sim.scene import Scene
@@ -118,7 +116,7 @@ class SimPublications:
             yield topics.ARM_JOINTS[arm].name, convert.joint_state(stamp, self.names[arm], reading.q, reading.v,
                                                                    scene.applied_torque[arm])
         yield topics.WRENCH.name, convert.wrench_stamped(stamp, scene.wrench)
-        yield topics.GROUND_TRUTH.name, convert.float_array(scene.ground_truth().encode(), GROUND_TRUTH_LAYOUT)
+        yield topics.GROUND_TRUTH.name, convert.ground_truth(stamp, scene.ground_truth())
         if self.schedule.due(k):
             yield topics.LINK_NODES.name, convert.point_cloud(stamp, scene.tissue.intact_link_nodes())
             if self.camera is not None:
@@ -230,7 +228,8 @@ class SupervisorPublications:
 
     def decision(self, step: int, supervisor: Supervisor, links_intact: int) -> list[Publication]:
         """The messages after ``supervisor`` was updated with the state of ``step``."""
-        out = [(topics.SEGMENT.name, convert.float_array(encode_decision(step, supervisor), SEGMENT_LAYOUT))]
+        out = [(topics.SEGMENT.name,
+                convert.supervisor_decision(convert.stamp_of_step(step, self.dt), decision_of(step, supervisor)))]
         t = step * self.dt
         passage = supervisor.passage_index
         key = (supervisor.phase, passage)

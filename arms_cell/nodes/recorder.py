@@ -62,7 +62,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
-from std_msgs.msg import Float64MultiArray, Int64, String
+from std_msgs.msg import Int64, String
 from std_srvs.srv import Trigger
 
 from arms_cell.bag import BagWriter, topic_counts
@@ -71,12 +71,13 @@ from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics as cell_topics
-from arms_cell.interfaces.stamps import NS_PER_S, STEP_CARRYING_TOPICS, ns_of_step, step_of_message, step_of_ns
+from arms_cell.interfaces.delivery import LOCKSTEP_DEPTH
+from arms_cell.interfaces.stamps import NS_PER_S, step_of_ns
 from arms_cell.interfaces.topics import TOPIC_TYPES
 from arms_cell.nodes.base import LeanLoop, message_class
 from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
 from arms_cell.nodes.parameters import declare_cell_parameters
-from arms_cell.nodes.qos import LOCKSTEP_DEPTH, qos_of
+from arms_cell.nodes.qos import qos_of
 
 NODE_NAME = "recorder"
 STOP_SERVICE = "/recorder/stop"
@@ -250,9 +251,7 @@ class Recorder(Node):
         return missing
 
     def stamp_of(self, topic: str, data: bytes) -> int:
-        """The state a per-period message belongs to (ns): its stamp, or the step it carries."""
-        if topic in STEP_CARRYING_TOPICS:
-            return ns_of_step(step_of_message(topic, deserialize_message(data, Float64MultiArray), self.dt), self.dt)
+        """The state a per-period message belongs to (ns): its header's stamp."""
         return leading_stamp_ns(data)
 
     def close(self) -> str:

@@ -1,5 +1,5 @@
 """``supervisor``: runs the passages. Answers every state with its decision for the knife,
-/supervisor/segment (std_msgs/Float64MultiArray, layout in arms_cell.supervisor.segment_codec),
+/supervisor/segment (arms_cell_interfaces/msg/SupervisorDecision),
 and reports its phase on /supervisor/state (diagnostic_msgs/DiagnosticArray) on every change
 and at 2 Hz of sim time. The run is over when the phase is ``done`` (separated) or ``failed``.
 """
@@ -7,9 +7,9 @@ and at 2 Hz of sim time. The run is over when the phase is ``done`` (separated) 
 from __future__ import annotations
 
 import numpy as np
+from arms_cell_interfaces.msg import GroundTruth as GroundTruthMessage
 from nav_msgs.msg import Path
 from rclpy.subscription import Subscription
-from std_msgs.msg import Float64MultiArray
 
 from arms_cell.cell.timing import GuideLineInbox, StepHistory, camera_schedule
 from arms_cell.interfaces import topics
@@ -40,11 +40,11 @@ class SupervisorNode(DrainingNode):
         self.logged: tuple | None = None
         self.outputs = SupervisorPublications(self.dt)
         self.pubs = {topic.name: self.publisher(topic) for topic in (topics.SEGMENT, topics.SUPERVISOR_STATE)}
-        self.truth_input = self.subscribe(Float64MultiArray, topics.GROUND_TRUTH.name, self.on_truth)
+        self.truth_input = self.subscribe(GroundTruthMessage, topics.GROUND_TRUTH.name, self.on_truth)
         self.line_input = self.subscribe(Path, topics.GUIDE_LINE.name, self.on_guide_line)
 
-    def on_truth(self, msg: Float64MultiArray) -> None:
-        truth = GroundTruth.decode(msg.data)
+    def on_truth(self, msg: GroundTruthMessage) -> None:
+        truth = GroundTruth.of_message(msg, self.dt)
         self.intact.add(truth.step, truth.links_intact)
         self.knife.add(truth.step, np.array(truth.knife_position))
 

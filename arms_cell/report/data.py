@@ -36,11 +36,11 @@ from arms_cell.config.recorder import PARAMS_KEY
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.errors import ArmsCellError
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.ground_truth import COLUMNS
+from arms_cell.interfaces.ground_truth import COLUMNS, GroundTruth
 from arms_cell.interfaces.stamps import NS_PER_S
 from arms_cell.report.scenes import INSTANTS, Scenes, load_scenes
 from arms_cell.supervisor.passages import Phase
-from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder
+from arms_cell.supervisor.segment_codec import SupervisorTick, TickDecoder, values_of_message
 
 #: The node whose view of the parameter file the runners use.
 PARAMS_NODE = "experiment"
@@ -220,17 +220,17 @@ def _load_series(run: Run, present: list[str]) -> None:
         for message in read_bag(run.bag, present, allow_truncated=True):
             msg, t = message.message, message.log_time_ns / NS_PER_S
             if message.topic == topics.SEGMENT.name:
-                tick = decode(msg.data)
+                tick = decode(values_of_message(msg, dt))
                 ticks.append((tick.step, tick))
             elif message.topic == topics.GROUND_TRUTH.name:
-                truth.append(list(msg.data))
+                truth.append(GroundTruth.of_message(msg, dt).encode())
             elif message.topic == topics.WRENCH.name:
                 f = msg.wrench.force
                 force.append((t, float(np.array([f.x, f.y, f.z]) @ direction)))
             elif msg.poses:
                 lines.append((t, np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])))
     run.has_guide_lines = bool(lines)
-    columns = COLUMNS["pulling_position"].stop  # the columns used here (later layouts append more)
+    columns = COLUMNS["pulling_position"].stop  # the columns used here
     gt = np.array([row[:columns] for row in truth], dtype=float).reshape(-1, columns)
     gt = gt[np.argsort(gt[:, COLUMNS["step"]], kind="stable")]
     run.truth_t = gt[:, COLUMNS["step"]] * dt

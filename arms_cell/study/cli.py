@@ -68,6 +68,9 @@ def write_outputs(spec: StudySpec, plans: list[RunPlan], out: Path, command: str
     notes = [f"`{command}`", "",
              f"SPEC `{spec.source}`: {len(plans)} runs, {len(rows)} finished "
              f"({sum(r['failed'] for r in rows)} failed); one row per run in [{table.name}]({table.name})."]
+    if spec.nodes:
+        notes += ["", "Nodes of yours: " + "; ".join(f"{role}: `{command}`" for role, command in spec.nodes.items())
+                  + f" (run from `{spec.directory}`)."]
     write_report(rows, ["experiment", *spec.factor_names] if len(spec.experiments) > 1 else spec.factor_names,
                  out, f"Study {Path(spec.source).stem}", notes)
     return rows, table

@@ -21,6 +21,8 @@ Every figure in docs/ comes from a file under docs/ and is written between a pai
 - docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
 - a study's output folder (docs/data/study_small, docs/study_example): its results.csv and
   plan.json, checked against what its SPEC plans today.
+- arms_cell/interfaces/roles.py: the roles of the graph (docs/roles.md), each topic's QoS as
+  the nodes use it (arms_cell/interfaces/delivery.py).
 
 The parameter and topic tables are :mod:`arms_cell.config.document`'s (``make config``);
 ``--write`` rewrites those too.
@@ -43,8 +45,12 @@ from typing import Any
 
 import yaml
 
-from arms_cell.config.cell import load_cell_params
+from arms_cell.cell.timing import SUPERVISOR_DELAY
+from arms_cell.config.cell import NODE_GROUPS, load_cell_params
 from arms_cell.config import document as config_document
+from arms_cell.interfaces import roles
+from arms_cell.interfaces.delivery import delivery_of
+from arms_cell.interfaces.topics import ALL_TOPICS, ARM_COMMANDS, CLOCK, GUIDE_LINE, SEGMENT, Topic
 
 MM = 1e3
 DOCS, DATA = Path("docs"), Path("docs") / "data"
@@ -473,6 +479,75 @@ def study_table(folder: Path, spec_path: Path) -> Callable[[Path], str]:
     return block
 
 
+# --- the roles of the graph -------------------------------------------------------------------
+
+def _only(source: str | None) -> str:
+    """The ``vision.source`` a topic, answer or role needs ("" for either)."""
+    return "" if source is None else f"`vision.source: {source}`"
+
+
+def _inputs(role: roles.Role) -> dict[Topic, str]:
+    """Which message of each input besides the states it answers a role's answer to state k uses
+    (none for a role that answers nothing)."""
+    if not role.answers:
+        return {}
+    used = {SEGMENT: f"the decision of step k − {SUPERVISOR_DELAY}",
+            GUIDE_LINE: "the line of the last camera frame at least `camera.latency` old (none before the first)"}
+    asked = {t for answer in role.answers for t in answer.asked}
+    return {use.topic: used[use.topic] for use in role.subscribes if use.topic not in asked and use.topic != CLOCK}
+
+
+def _waited() -> str:
+    """What the sim waits for before it integrates period k: the per-period answers, by the step they answer."""
+    steps = {**{command: "the answers to state k − d (d = `sim.command_delay`)" for command in ARM_COMMANDS.values()},
+             SEGMENT: f"the decision of step k − {SUPERVISOR_DELAY}"}
+    grouped: dict[str, list[str]] = {}
+    for other in roles.ROLES:
+        for answer in (a for a in other.answers if a.every is roles.Every.PERIOD):
+            only = f", {_only(other.source)}" if other.source else ""
+            grouped.setdefault(steps[answer.topic], []).append(f"`{other.name}` (`{answer.topic.name}`{only})")
+    return ("Before it integrates period k (t_k → t_k+1) it waits for "
+            + "; ".join(f"{step} of {', '.join(names)}" for step, names in grouped.items()) + ".")
+
+
+def _role_table(role: roles.Role) -> str:
+    """The topics a role subscribes and publishes: type, QoS, rate, and the vision.source they need."""
+    every = {t.name for t in ALL_TOPICS}
+    rows = []
+    for kind, uses in (("subscribes", role.subscribes), ("publishes", role.publishes)):
+        if kind == "subscribes" and {use.topic.name for use in uses} == every:
+            rows.append([kind, "every topic of `recorder.topics` (default: all of [graph.md](graph.md#topics))",
+                         "each topic's own", "as its publishers offer, depth `recorder.qos_depth`", "", ""])
+            continue
+        rows += [[kind, f"`{use.topic.name}`", f"`{use.topic.msg_type}`", str(delivery_of(use.topic.name)),
+                  use.topic.rate, _only(use.source)] for use in uses]
+    return _table(["", "topic", "type", "QoS: reliability, durability, depth", "rate", "only with"], rows)
+
+
+def role_contracts(root: Path) -> str:
+    """Each role of the graph (:mod:`arms_cell.interfaces.roles`): what it is for, when it runs,
+    its parameter groups, what it answers and uses, its services, and its topics with type,
+    QoS and rate."""
+    parts = []
+    for role in roles.ROLES:
+        lines = [f"### `{role.name}`", "", role.purpose, ""]
+        lines.append(f"- Runs: {'always' if role.source is None else 'only with ' + _only(role.source)}. "
+                     f"Parameter groups: {', '.join(f'`{g}`' for g in NODE_GROUPS[role.name])}.")
+        for answer in role.answers:
+            asked = " and ".join(f"`{t.name}`" for t in answer.asked)
+            lines.append(f"- Answers{' (' + _only(answer.source) + ')' if answer.source else ''}: each state k of "
+                         f"{asked}, {answer.every.value}, with one `{answer.topic.name}` stamped t_k. "
+                         + ("The sim waits for it." if answer.every is roles.Every.PERIOD else
+                            "The sim does not wait for it; the roles that use it do."))
+        lines += [f"- Uses with it: `{topic.name}`, {text}." for topic, text in _inputs(role).items()]
+        if role is roles.SIM:
+            lines.append(f"- {_waited()}")
+        if role.serves:
+            lines.append("- Serves: " + ", ".join(f"`{s.name}` (`{s.srv_type}`)" for s in role.serves) + ".")
+        parts.append("\n".join(lines) + "\n\n" + _role_table(role))
+    return "\n\n".join(parts)
+
+
 # --- the pages --------------------------------------------------------------------------------
 
 #: Every generated block: name -> function of the repository root giving its text.
@@ -492,6 +567,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "fault-matrix": fault_matrix,
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),
     "study-example": study_table(DOCS / "study_example", Path("config") / "sweep_example.yaml"),
+    "role-contracts": role_contracts,
 }
 BEGIN = re.compile(r"<!-- generated by `make docs`: ([a-z0-9-]+) \(arms_cell/study/docs_tables\.py\); do not edit -->")
 

@@ -14,7 +14,6 @@ import subprocess
 import time
 import traceback
 from pathlib import Path
-from typing import Any
 
 from arms_cell.cell.preflight import check_cell
 from arms_cell.cell.runner import InProcessCell
@@ -38,7 +37,8 @@ def prepare_cell(plan: RunPlan) -> InProcessCell:
 
 def run_graph(plan: RunPlan, run_dir: Path, domain: int | None) -> tuple[int, dict | None, str]:
     """The node graph through the ``cell`` launcher on ROS domain ``domain``, writing into
-    ``run_dir`` (its params.yaml, bag/, logs/ and summary.json): (exit status, summary, log tail)."""
+    ``run_dir`` (its params.yaml, bag/, logs/ and summary.json), the plan's nodes of the user's
+    (``--node``) in their roles, the launcher in the SPEC's folder: (exit status, summary, log tail)."""
     launcher = shutil.which("cell")
     if launcher is None or domain is None:
         raise RuntimeError("a graph run needs the 'cell' executable on PATH (source env.sh on every Ray node) "
@@ -46,10 +46,12 @@ def run_graph(plan: RunPlan, run_dir: Path, domain: int | None) -> tuple[int, di
     run_dir.mkdir(parents=True, exist_ok=True)
     given = write_parameter_file(run_dir / "run_params.yaml", plan.values, "# this run's parameters (sweep)\n")
     command = [launcher, "--experiment", str(plan.experiment), "--out", str(run_dir), "--params-file", str(given),
-               "--domain", str(domain), "--timeout", "0", "--overwrite"]  # an unfinished run's folder
+               "--domain", str(domain), "--timeout", "0", "--overwrite",  # an unfinished run's folder
+               *(word for role, command in plan.nodes.items() for word in ("--node", f"{role}={command}"))]
     log_path = run_dir / "launcher.log"
     with open(log_path, "w") as log:
-        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                                   cwd=plan.directory)
         try:  # polled: Ray's cancel interrupts the task between two calls, not inside a wait
             while (code := process.poll()) is None:
                 time.sleep(POLL)

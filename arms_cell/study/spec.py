@@ -15,6 +15,8 @@
         tissue.material.young_modulus: {log_uniform: [2.5e4, 1e5]}
         tissue.backend: {choice: [lattice, pybullet]}
     timeout_s: 900                # wall-clock limit of one run
+    nodes:                        # nodes of yours in roles of the graph (--runner graph only)
+      cutting_controller: python3 my_law.py   # as `cell --node ROLE=COMMAND`; run from the SPEC's folder
 
 Only the shape of the SPEC is checked here (:class:`StudySpecError` names the key and the
 value); parameter names and values are checked by the cell's own specs when the runs are
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import math
 import random
+import shlex
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,10 +35,11 @@ from typing import Any
 
 import yaml
 
+from arms_cell.config.cell import REPLACEABLE_ROLES
 from arms_cell.config.files import parse_assignment
 from arms_cell.errors import ArmsCellError
 
-TOP_KEYS = ("base", "experiments", "set", "grid", "random", "timeout_s")
+TOP_KEYS = ("base", "experiments", "set", "grid", "random", "timeout_s", "nodes")
 DISTRIBUTIONS = ("integers", "uniform", "log_uniform", "choice")
 #: Set by ``experiments``, so no factor may name it.
 EXPERIMENT_PARAMETER = "cutting_controller.online_correction"
@@ -82,6 +86,8 @@ class StudySpec:
     samples: int = 0
     seed: int = 0
     timeout_s: float = 900.0
+    nodes: dict[str, str] = field(default_factory=dict)  #: role -> the command of the user's node that runs it
+    directory: Path = Path(".")  #: the SPEC's folder: the graph runs' commands run there
 
     @property
     def factor_names(self) -> list[str]:
@@ -139,8 +145,24 @@ def _random_factor(source: str, key: str, name: str, value: Any) -> RandomFactor
     return RandomFactor(name, distribution, tuple(arguments))
 
 
+def _nodes(source: str, value: Any) -> dict[str, str]:
+    """``nodes``: the roles given to the user's commands (``cell --node ROLE=COMMAND``)."""
+    nodes = dict(_mapping(source, "nodes", value))
+    for role, command in nodes.items():
+        if role not in REPLACEABLE_ROLES:
+            raise StudySpecError(source, f"nodes.{role}", command, f"a role is one of {', '.join(REPLACEABLE_ROLES)}")
+        try:
+            words = shlex.split(command) if isinstance(command, str) else []
+        except ValueError as exc:
+            raise StudySpecError(source, f"nodes.{role}", command, f"not a command line ({exc})") from None
+        if not words:
+            raise StudySpecError(source, f"nodes.{role}", command, "a command line (e.g. python3 my_node.py)")
+    return nodes
+
+
 def parse_study(document: Any, source: str, directory: Path) -> StudySpec:
-    """The SPEC from its YAML document; ``directory`` anchors relative base file paths."""
+    """The SPEC from its YAML document; ``directory`` anchors relative base file paths and is
+    where the graph runs' ``nodes`` commands run."""
     document = _mapping(source, "(top level)", document if document is not None else {})
     unknown = [key for key in document if key not in TOP_KEYS]
     if unknown:
@@ -194,7 +216,8 @@ def parse_study(document: Any, source: str, directory: Path) -> StudySpec:
     timeout = _number(document.get("timeout_s", 900.0))
     if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or not timeout > 0:
         raise StudySpecError(source, "timeout_s", timeout, "a wall-clock time > 0 s")
-    return StudySpec(source, files, tuple(experiments), fixed, grid, factors, samples, seed, float(timeout))
+    return StudySpec(source, files, tuple(experiments), fixed, grid, factors, samples, seed, float(timeout),
+                     _nodes(source, document.get("nodes", {})), directory.resolve())
 
 
 def load_study(path: str | Path) -> StudySpec:

@@ -1,10 +1,13 @@
-"""The supervisor's decision of one control period as a flat float64 vector.
+"""The supervisor's decision of one control period, and its flat float64 vector.
 
-The supervisor node publishes it every period (std_msgs/Float64MultiArray), and the
-controllers rebuild from it exactly the knife motion the supervisor chose: every number
-travels as float64, so the graph and the in-process runner plan identical trajectories.
+The supervisor node publishes it every period as an arms_cell_interfaces/msg/SupervisorDecision
+(/supervisor/segment), and the controllers rebuild from it exactly the knife motion the
+supervisor chose: every number travels as float64, so the graph and the in-process runner plan
+identical trajectories. Inside the package a decision travels as a flat vector (the in-process
+runner's wire, and what :class:`TickDecoder` compares to see that a decision changed);
+:func:`values_of_message` reads the message's fields into it.
 
-Layout (index: meaning):
+Vector layout (index: meaning):
   0 step index k of the state it answers (t_k = k * dt)   1 phase code (Phase order)
   2 passage (1-based, 0 before the first)                  3 nominal depth z_k (m)
   4 pulling: 1 while a link holds and the run lasts, else 0
@@ -18,17 +21,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
 from arms_cell.control.motion import LinearMove
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.errors import ArmsCellError
+from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.supervisor.passages import Phase, Segment, Supervisor, hold_segment
 
+#: Phase codes: a phase's index (SupervisorDecision's PHASE_* constants).
 PHASES = list(Phase)
+#: Motion kinds (KnifeMotion's KIND_* constants).
 MOVE, PASSAGE = 0, 1
-LAYOUT_LABEL = "arms_cell/supervisor_segment/v2"
 
 
 class SegmentDecodeError(ArmsCellError, ValueError):
@@ -68,12 +74,36 @@ def encode(step: int, phase: Phase, passage: int, depth: float, segment: Segment
     return head + [float(v) for v in body]
 
 
-def encode_decision(step: int, supervisor: Supervisor) -> list[float]:
+def decision_of(step: int, supervisor: Supervisor) -> SupervisorTick:
     """The supervisor's decision at ``step``: its phase, passage (0 before the first), the
     passage's nominal depth (0 before the first), whether the pull goes on and the knife's segment."""
     passage = supervisor.passage_index
     depth = supervisor.depth_of(passage) if passage > 0 else 0.0
-    return encode(step, supervisor.phase, passage, depth, supervisor.segment, supervisor.pulling)
+    return SupervisorTick(step, supervisor.phase, passage, depth, supervisor.segment, supervisor.pulling)
+
+
+def encode_decision(step: int, supervisor: Supervisor) -> list[float]:
+    """The vector of the supervisor's decision at ``step`` (:func:`decision_of`)."""
+    tick = decision_of(step, supervisor)
+    return encode(step, tick.phase, tick.passage, tick.depth, tick.segment, tick.pulling)
+
+
+def values_of_message(msg: Any, dt: float) -> list[float]:
+    """The vector of a SupervisorDecision message (rclpy's, or one a bag reader decoded: any
+    object with its fields); the step is its stamp's. An unknown motion kind is kept, for
+    :func:`decode` to refuse."""
+    motion = msg.motion
+    head = [float(step_of_stamp(msg.header.stamp, dt)), float(msg.phase), float(msg.passage), float(msg.depth),
+            float(msg.pulling), float(motion.kind), float(motion.t0), float(motion.duration)]
+    if motion.kind == MOVE:
+        body = [*_xyz(motion.start), *_xyz(motion.end), *motion.start_rotation, *motion.end_rotation]
+    else:
+        body = [*motion.line_coefficients, motion.x_start, motion.x_end, motion.knife_height]
+    return head + [float(v) for v in body]
+
+
+def _xyz(point: Any) -> tuple[float, float, float]:
+    return point.x, point.y, point.z
 
 
 def decode(data: list[float] | np.ndarray) -> SupervisorTick:

@@ -1,5 +1,5 @@
 # tf2_msgs' message (TFMessage) only, for environments without ROS 2 installed: arms_cell's
-# `make setup` builds it with the PyPI rosidl wheels (requirements-build.txt) when
+# `make setup` builds it with the PyPI rosidl wheels (resource/rosidl_build) when
 # `import tf2_msgs.msg` fails. On a ROS 2 install, its own tf2_msgs is used; a colcon workspace
 # holding arms_cell does not build this one (colcon, like rosdep, does not look for packages
 # inside a package's directory).

@@ -4,7 +4,7 @@ The message wheels from PyPI export ``<pkg>__rosidl_generator_py`` targets whose
 INTERFACE_INCLUDE_DIRECTORIES name the wheel builder's
 ``/opt/python/cp311-cp311/include/python3.11`` and ``.../site-packages/numpy/_core/include``.
 CMake refuses an imported target naming a directory that does not exist, so building any
-interface package that depends on those messages (tf2_msgs here) fails until they name this
+interface package that depends on those messages (those of resource/) fails until they name this
 interpreter's include directory and this numpy's instead. Idempotent: a file already right is
 left alone. Run with the environment's Python: ``.venv/bin/python fix_cmake_exports.py``.
 """
