@@ -84,11 +84,15 @@ clean:
 # docs/*.md (the parameter and topic tables, and the figures of docs/data/ and the committed
 # studies; tests check them); `make docs-data` re-runs the in-process runs of docs/data/runs/
 # those figures come from (then `make docs`).
-.PHONY: docs docs-data docs-faults
+.PHONY: docs docs-data docs-faults docs-scorecard
 docs: config
 
 docs-data: setup
 	source ./env.sh && python -m arms_cell.study.docs_tables --run
+
+# The reference scorecard (docs/scorecard.md): the package's own nodes on the standard set, in process; then `make docs`.
+docs-scorecard: setup
+	source ./env.sh && score --runner process --out docs/data/scorecard/reference
 
 # The fault matrix's figures for docs/troubleshooting.md (every row a whole cell, ~8 min); then `make docs`.
 docs-faults: setup

@@ -20,6 +20,7 @@ EXECUTABLES = {
     "cell": "arms_cell.launch:main",
     "report": "arms_cell.report.cli:main",
     "sweep": "arms_cell.study.cli:main",
+    "score": "arms_cell.study.scorecard:main",
     "bag": "arms_cell.bag.repair:main",
 }
 

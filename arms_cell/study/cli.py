@@ -43,20 +43,25 @@ def _positive(kind: type) -> type:
     return parse
 
 
-def parser() -> argparse.ArgumentParser:
-    """The command line of ``sweep``."""
-    p = argparse.ArgumentParser(prog="sweep", **help_text(__doc__))
-    p.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the study (README, 'Studies')")
+def add_study_arguments(p: argparse.ArgumentParser, runner: str) -> None:
+    """The options of a study's runs: the output folder, where and how they run (``runner``: the default)."""
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (rerun into it to resume)")
     p.add_argument("--address", default=None,
                    help="an existing Ray cluster (e.g. HEAD:6379, from `ray start --head`); default: a local Ray")
     p.add_argument("--workers", type=_positive(int), default=None,
                    help="runs at once (default: the CPUs of the local Ray or of the cluster, over --cpus-per-run)")
-    p.add_argument("--runner", choices=RUNNERS, default="process",
-                   help="process: the cell in the Ray worker; graph: its six nodes, each run on its own ROS domain "
-                        f"({GRAPH_DOMAINS.start}-{GRAPH_DOMAINS.stop - 1})")
+    p.add_argument("--runner", choices=RUNNERS, default=runner,
+                   help="process: the cell in the Ray worker; graph: its nodes, each run on its own ROS domain "
+                        f"({GRAPH_DOMAINS.start}-{GRAPH_DOMAINS.stop - 1}) (default: %(default)s)")
     p.add_argument("--cpus-per-run", type=_positive(float), default=1.0, help="Ray CPUs each run reserves")
     p.add_argument("--retry-failed", action="store_true", help="run again the recorded runs that failed")
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``sweep``."""
+    p = argparse.ArgumentParser(prog="sweep", **help_text(__doc__))
+    p.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the study (README, 'Studies')")
+    add_study_arguments(p, "process")
     return p
 
 
@@ -85,6 +90,14 @@ def main(argv: list[str] | None = None) -> int:
     except ArmsCellError as exc:
         print(f"sweep: error: {exc}", file=sys.stderr)
         return ExitCode.BAD_CONFIGURATION
+    status, _ = run_study(spec, plans, args, command, "sweep")
+    return status
+
+
+def run_study(spec: StudySpec, plans: list[RunPlan], args: argparse.Namespace, command: str,
+              prog: str) -> tuple[int, list[dict]]:
+    """Run the ``plans`` of ``spec`` not yet finished in ``args.out`` (Ray as ``args`` says),
+    write DIR/plan.json, results.csv and report.md; the exit status and the table's rows."""
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "plan.json").write_text(json.dumps(
         [{"key": p.key, "experiment": p.experiment, "runner": p.runner, "factors": p.factors} for p in plans],
@@ -92,21 +105,22 @@ def main(argv: list[str] | None = None) -> int:
     records = finished_records(args.out, plans)
     todo = [p for p in plans if p.key not in records
             or (args.retry_failed and RunStatus(records[p.key]["status"]).failed)]
-    print(f"sweep: {len(plans)} runs, {len(plans) - len(todo)} already finished in {args.out}, {len(todo)} to run "
-          f"({args.runner} runner)", file=sys.stderr)
-    finished = run_todo(todo, spec, args) if todo else True
+    runner = plans[0].runner if plans else args.runner
+    print(f"{prog}: {len(plans)} runs, {len(plans) - len(todo)} already finished in {args.out}, {len(todo)} to run "
+          f"({runner} runner)", file=sys.stderr)
+    finished = run_todo(todo, spec, args, prog) if todo else True
     rows, table = write_outputs(spec, plans, args.out, command)
-    print(f"sweep: {table} and {args.out / 'report.md'}", file=sys.stderr)
+    print(f"{prog}: {table} and {args.out / 'report.md'}", file=sys.stderr)
     if not finished:
-        return ExitCode.INTERRUPTED
-    return ExitCode.SOME_RUNS_FAILED if any(r["failed"] for r in rows) else ExitCode.OK
+        return ExitCode.INTERRUPTED, rows
+    return (ExitCode.SOME_RUNS_FAILED if any(r["failed"] for r in rows) else ExitCode.OK), rows
 
 
 def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
-def run_todo(todo: list[RunPlan], spec: StudySpec, args: argparse.Namespace) -> bool:
+def run_todo(todo: list[RunPlan], spec: StudySpec, args: argparse.Namespace, prog: str) -> bool:
     """Run ``todo`` on Ray, recording each run as it ends; False when Ctrl-C or SIGTERM
     stopped the sweep (the runs finished by then are recorded)."""
     progress = Progress(len(todo))
@@ -127,7 +141,7 @@ def run_todo(todo: list[RunPlan], spec: StudySpec, args: argparse.Namespace) -> 
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     progress.close()
-    print(f"sweep: {progress.done} runs in {time.perf_counter() - started:.1f} s"
+    print(f"{prog}: {progress.done} runs in {time.perf_counter() - started:.1f} s"
           + ("" if finished else "; interrupted (rerun the same command to resume)"), file=sys.stderr)
     return finished
 

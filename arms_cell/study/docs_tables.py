@@ -21,6 +21,8 @@ Every figure in docs/ comes from a file under docs/ and is written between a pai
 - docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
 - a study's output folder (docs/data/study_small, docs/study_example): its results.csv and
   plan.json, checked against what its SPEC plans today.
+- a scorecard's output folder (docs/data/scorecard/<name>): its runs' summaries, re-planned from
+  its score.json against config/scorecard.yaml.
 - arms_cell/interfaces/roles.py: the roles of the graph (docs/roles.md), each topic's QoS as
   the nodes use it (arms_cell/interfaces/delivery.py).
 
@@ -51,8 +53,9 @@ from arms_cell.config import document as config_document
 from arms_cell.interfaces import roles
 from arms_cell.interfaces.delivery import delivery_of
 from arms_cell.interfaces.topics import ALL_TOPICS, ARM_COMMANDS, CLOCK, GUIDE_LINE, SEGMENT, Topic
+from arms_cell.study.tables import MM, crossings, damage, fmt, links_per_passage, outcome, per_passage, pull_range
+from arms_cell.study.tables import markdown_table as _table
 
-MM = 1e3
 DOCS, DATA = Path("docs"), Path("docs") / "data"
 RUNS_DIR = DATA / "runs"
 SPEED_DIR = DATA / "speed"
@@ -166,35 +169,8 @@ def stale_parameters(run: DocRun, record: dict) -> list[str]:
 
 # --- formatting -----------------------------------------------------------------------------
 
-def _f(value: float | None, digits: int = 2, scale: float = 1.0) -> str:
-    return "—" if value is None else f"{value * scale:.{digits}f}"
-
-
-def _per_passage(summary: dict, key: str, digits: int = 2, scale: float = 1.0) -> str:
-    return "/".join(_f(p[key], digits, scale) for p in summary["passages"])
-
-
 def _pull(p: dict) -> str:
     return f"{p['pulling_force_mean_n']:.1f} ± {p['pulling_force_std_n']:.1f}"
-
-
-def _damage(summary: dict) -> str:
-    events = summary["muscle_damage"]
-    return "0" if not events else f"{events} ({summary['muscle_damage_max_depth_m'] * MM:.1f} mm deep)"
-
-
-def _outcome(summary: dict) -> str:
-    return f"{summary['outcome']} ({len(summary['passages'])} passages)"
-
-
-def _crossings(summary: dict) -> int:
-    return sum(summary.get("joint_limit_crossings", {}).values())
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
-    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
-    return "\n".join(lines)
 
 
 def _source_note(root: Path, names: Sequence[str]) -> str:
@@ -228,23 +204,23 @@ def results_defaults(root: Path) -> str:
     rows = []
     for p1, p2 in zip(one["passages"], two["passages"]):
         rows.append([f"{p1['passage']} ({p1['depth_m']:.2f} m)", f"{p1['links_cut']} / {p2['links_cut']}",
-                     f"{_f(p1['tracking_error_rms_m'], 2, MM)} / **{_f(p2['tracking_error_rms_m'], 2, MM)}**",
-                     f"{_f(p1['tracking_error_max_m'], 2, MM)} / {_f(p2['tracking_error_max_m'], 2, MM)}",
-                     f"{_f(p1['face_clearance_min_m'], 1, MM)} / {_f(p2['face_clearance_min_m'], 1, MM)}",
-                     _pull(p2), _f(p2["pulling_y_displacement_m"], 1, MM)])
-    per_passage = _table(["passage (depth)", "links cut, exp. 1 / 2", "RMS error, exp. 1 / 2 (mm)",
-                          "max error, exp. 1 / 2 (mm)", "least face clearance, exp. 1 / 2 (mm)",
-                          "pull, exp. 2 (N)", "pulling frame Δy, exp. 2 (mm)"], rows)
+                     f"{fmt(p1['tracking_error_rms_m'], 2, MM)} / **{fmt(p2['tracking_error_rms_m'], 2, MM)}**",
+                     f"{fmt(p1['tracking_error_max_m'], 2, MM)} / {fmt(p2['tracking_error_max_m'], 2, MM)}",
+                     f"{fmt(p1['face_clearance_min_m'], 1, MM)} / {fmt(p2['face_clearance_min_m'], 1, MM)}",
+                     _pull(p2), fmt(p2["pulling_y_displacement_m"], 1, MM)])
+    passages = _table(["passage (depth)", "links cut, exp. 1 / 2", "RMS error, exp. 1 / 2 (mm)",
+                       "max error, exp. 1 / 2 (mm)", "least face clearance, exp. 1 / 2 (mm)",
+                       "pull, exp. 2 (N)", "pulling frame Δy, exp. 2 (mm)"], rows)
     whole = _table(["run", "outcome", "links cut", "muscle damage", "steady pull (N)", "joint-limit periods",
                     "sim time (s)"],
-                   [[f"experiment {s['experiment']}", _outcome(s), f"{s['links_cut']}/{s['links_total']}",
-                     _damage(s), f"{s['pulling_force_steady_mean_n']:.1f} ± {s['pulling_force_steady_std_n']:.1f}",
-                     _crossings(s), f"{s['sim_time_s']:.1f}"] for s in (one, two)])
+                   [[f"experiment {s['experiment']}", outcome(s), f"{s['links_cut']}/{s['links_total']}",
+                     damage(s), f"{s['pulling_force_steady_mean_n']:.1f} ± {s['pulling_force_steady_std_n']:.1f}",
+                     crossings(s), f"{s['sim_time_s']:.1f}"] for s in (one, two)])
     ratios = [p1["tracking_error_rms_m"] / p2["tracking_error_rms_m"]
               for p1, p2 in zip(one["passages"], two["passages"])]
     sentence = (f"Experiment 1's RMS error is {min(ratios):.1f}–{max(ratios):.1f} times experiment 2's on "
                 f"the {len(ratios)} passages.")
-    return "\n\n".join([per_passage, whole, sentence, _source_note(root, ["exp1", "exp2"])])
+    return "\n\n".join([passages, whole, sentence, _source_note(root, ["exp1", "exp2"])])
 
 
 #: The variations table's rows, in order.
@@ -253,20 +229,15 @@ VARIATIONS = ["exp2", "exp1", "exp2_soft", "exp1_soft", "exp2_stiff", "exp1_stif
               "exp1_fit_all", "exp2_retreat_high"]
 
 
-def _pull_range(summary: dict) -> str:
-    means = [p["pulling_force_mean_n"] for p in summary["passages"]]
-    return f"{min(means):.1f}–{max(means):.1f} (σ ≤ {max(p['pulling_force_std_n'] for p in summary['passages']):.1f})"
-
-
 def results_variations(root: Path) -> str:
     """The same claims under other parameters, nothing retuned: one row per run of :data:`VARIATIONS`."""
     rows = []
     for name in VARIATIONS:
         s, _ = load_run(root, name)
-        rows.append([RUNS[name].title, s["experiment"], _outcome(s),
-                     "/".join(str(p["links_cut"]) for p in s["passages"]),
-                     _per_passage(s, "tracking_error_rms_m", 2, MM), _per_passage(s, "tracking_error_max_m", 2, MM),
-                     _pull_range(s), _damage(s), _crossings(s)])
+        rows.append([RUNS[name].title, s["experiment"], outcome(s),
+                     links_per_passage(s),
+                     per_passage(s, "tracking_error_rms_m", 2, MM), per_passage(s, "tracking_error_max_m", 2, MM),
+                     pull_range(s), damage(s), crossings(s)])
     table = _table(["change (`--set`)", "exp.", "outcome", "links cut per passage", "RMS per passage (mm)",
                     "max per passage (mm)", "pull, passage means (N)", "muscle damage", "joint-limit periods"], rows)
     return "\n\n".join([table, _source_note(root, VARIATIONS)])
@@ -284,9 +255,9 @@ def timing_results(root: Path) -> str:
         s, record = load_run(root, name)
         values = record["values"]
         rows.append([RUNS[name].title, f"{values['sim.control_period'] * MM:g} ms", values["sim.command_delay"],
-                     _outcome(s), "/".join(str(p["links_cut"]) for p in s["passages"]),
-                     _per_passage(s, "tracking_error_rms_m", 2, MM), _per_passage(s, "tracking_error_max_m", 2, MM),
-                     _pull_range(s), _damage(s), f"×{s['real_time_factor']:.2f}"])
+                     outcome(s), links_per_passage(s),
+                     per_passage(s, "tracking_error_rms_m", 2, MM), per_passage(s, "tracking_error_max_m", 2, MM),
+                     pull_range(s), damage(s), f"×{s['real_time_factor']:.2f}"])
     table = _table(["change (`--set`)", "control period", "command delay (periods)", "outcome",
                     "links cut per passage", "RMS per passage (mm)", "max per passage (mm)",
                     "pull, passage means (N)", "muscle damage", "in process (run's own, `make docs-data` load)"], rows)
@@ -304,7 +275,7 @@ def camera_results(root: Path) -> str:
     header = ["passage", *[str(p["passage"]) for p in passages]]
 
     def rms_max(s: dict) -> list[str]:
-        return [f"{_f(p['tracking_error_rms_m'], 2, MM)} / {_f(p['tracking_error_max_m'], 2, MM)}"
+        return [f"{fmt(p['tracking_error_rms_m'], 2, MM)} / {fmt(p['tracking_error_max_m'], 2, MM)}"
                 for p in s["passages"]]
 
     rows = [["links cut, camera", *[p["links_cut"] for p in passages]],
@@ -312,17 +283,17 @@ def camera_results(root: Path) -> str:
             ["the same, geometric", *rms_max(geometric)[:len(passages)]],
             ["the same, camera, experiment 1", *rms_max(camera_one)[:len(passages)]],
             ["image line vs true top line: per-frame RMS (mean) / max (mm)",
-             *[f"{_f(lines.get(p['passage'], {}).get('rms_mean_m'), 2, MM)} / "
-               f"{_f(lines.get(p['passage'], {}).get('max_m'), 2, MM)}" for p in passages]],
+             *[f"{fmt(lines.get(p['passage'], {}).get('rms_mean_m'), 2, MM)} / "
+               f"{fmt(lines.get(p['passage'], {}).get('max_m'), 2, MM)}" for p in passages]],
             ["frames with no line during the passage",
              *[f"{lines.get(p['passage'], {}).get('frames_missed', 0)} of "
                f"{lines.get(p['passage'], {}).get('frames', 0) + lines.get(p['passage'], {}).get('frames_missed', 0)}"
                for p in passages]]]
     whole = _table(["run", "outcome", "links cut", "muscle damage", "least face clearance (mm)", "pull, passage means (N)"],
-                   [[f"camera, experiment {s['experiment']}", _outcome(s), f"{s['links_cut']}/{s['links_total']}",
-                     _damage(s), _f(min((p["face_clearance_min_m"] for p in s["passages"]
+                   [[f"camera, experiment {s['experiment']}", outcome(s), f"{s['links_cut']}/{s['links_total']}",
+                     damage(s), fmt(min((p["face_clearance_min_m"] for p in s["passages"]
                                          if p["face_clearance_min_m"] is not None), default=None), 1, MM),
-                     _pull_range(s)] for s in (camera, camera_one)])
+                     pull_range(s)] for s in (camera, camera_one)])
     return "\n\n".join([_table(header, rows), whole, _source_note(root, ["camera_exp2", "exp2", "camera_exp1"])])
 
 
@@ -479,6 +450,35 @@ def study_table(folder: Path, spec_path: Path) -> Callable[[Path], str]:
     return block
 
 
+# --- the scorecard ------------------------------------------------------------------------------
+
+def scorecard_cells(root: Path) -> str:
+    """The standard set of cells: each cell's name and what it changes from the defaults."""
+    from arms_cell.study.scorecard import SCORECARD_SPEC, standard_set
+    spec = standard_set()
+    rows = [[f"`{name}`", ", ".join(f"`{k}={v}`" for k, v in values.items()) or "(the defaults)"]
+            for name, values in spec.cells.items()]
+    return "\n\n".join([_table(["cell", "change (`--set`)"], rows),
+                         f"From `config/{SCORECARD_SPEC}`: experiment {'/'.join(map(str, spec.experiments))}, "
+                         f"each cell to its end (at most {spec.timeout_s:g} s of wall time)."])
+
+
+def scorecard_table(folder: Path) -> Callable[[Path], str]:
+    """A scorecard written by ``score`` into ``folder``: its rows, re-made from its runs' summaries."""
+    def block(root: Path) -> str:
+        from arms_cell.study.scorecard import CARD_COLUMNS, card_rows, planned_card
+        spec, plans = planned_card(root / folder)
+        rows = card_rows(root / folder, plans)
+        done = sum(row[1] != "not run" for row in rows)
+        written = json.loads((root / folder / "score.json").read_text())
+        note = (f"From `{folder.as_posix()}` (`{written['command']}`, {written['runner']} runner): "
+                f"{done} of the {len(plans)} cells the standard set plans today")
+        if done < len(plans):
+            note += " (**stale**: rerun the command, then `make docs`)"
+        return "\n\n".join([_table(CARD_COLUMNS, rows), note + "."])
+    return block
+
+
 # --- the roles of the graph -------------------------------------------------------------------
 
 def _only(source: str | None) -> str:
@@ -568,6 +568,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),
     "study-example": study_table(DOCS / "study_example", Path("config") / "sweep_example.yaml"),
     "role-contracts": role_contracts,
+    "scorecard-cells": scorecard_cells,
+    "scorecard-reference": scorecard_table(DATA / "scorecard" / "reference"),
 }
 BEGIN = re.compile(r"<!-- generated by `make docs`: ([a-z0-9-]+) \(arms_cell/study/docs_tables\.py\); do not edit -->")
 

@@ -1,5 +1,5 @@
-"""The runs of a study: every experiment × grid point × random sample, each validated by the
-cell's own specs and keyed by a hash of its fully resolved parameters."""
+"""The runs of a study: every experiment × grid point × named cell × random sample, each
+validated by the cell's own specs and keyed by a hash of its fully resolved parameters."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from typing import Any
 
 from arms_cell.config.cell import CELL_NODES, SPECS_BY_NAME, cell_params
 from arms_cell.config.files import layered_values
-from arms_cell.study.spec import EXPERIMENT_PARAMETER, StudySpec, StudySpecError
+from arms_cell.study.spec import CELL_FACTOR, EXPERIMENT_PARAMETER, StudySpec, StudySpecError
 
 RUNNERS = ("process", "graph")
 KEY_LENGTH = 16  # hex digits of the SHA-256 kept in a run's key
@@ -48,7 +48,7 @@ def plan_runs(spec: StudySpec, runner: str = "process") -> list[RunPlan]:
     """Every run of ``spec``, in order, duplicates (same key) once.
 
     Each run's values are the package's defaults, then the base files, then ``set``, the
-    grid point and the sample, then the experiment; a bad name or value raises the cell's own
+    grid point, the named cell and the sample, then the experiment; a bad name or value raises the cell's own
     ConfigError (its source says which part of the SPEC gave it) before anything runs. The
     user's ``nodes`` exist only in the graph: with another runner StudySpecError.
     """
@@ -61,9 +61,12 @@ def plan_runs(spec: StudySpec, runner: str = "process") -> list[RunPlan]:
     points = [dict(zip(spec.grid, levels)) for levels in itertools.product(*spec.grid.values())]
     plans: list[RunPlan] = []
     seen: set[str] = set()
-    for experiment, point, sample in itertools.product(spec.experiments, points, spec.draws()):
+    named: dict[str, str] = {}  # key -> the cell that gave it
+    cells = list(spec.cells.items()) or [(None, {})]
+    for experiment, point, (cell, cell_values), sample in itertools.product(spec.experiments, points, cells,
+                                                                            spec.draws()):
         layers = [(f"{spec.source} set", spec.fixed), (f"{spec.source} grid", point),
-                  (f"{spec.source} random", sample)]
+                  (f"{spec.source} cells.{cell}", cell_values), (f"{spec.source} random", sample)]
         values, where = dict(base), dict(origin)
         for source, layer in layers:
             values.update(layer)
@@ -73,10 +76,17 @@ def plan_runs(spec: StudySpec, runner: str = "process") -> list[RunPlan]:
         resolved = cell_params(values, where).values()
         key = run_key(resolved, experiment, runner, spec.nodes)
         if key in seen:
+            if cell is not None and named.get(key, cell) != cell:
+                raise StudySpecError(spec.source, f"cells.{cell}", cell_values,
+                                     f"the same cell as cells.{named[key]} (same parameters)")
             continue
         seen.add(key)
+        if cell is not None:
+            named[key] = cell
         factors = {"experiment": experiment} if len(spec.experiments) > 1 else {}
         factors.update(point)
+        if cell is not None:
+            factors[CELL_FACTOR] = cell
         factors.update(sample)
         plans.append(RunPlan(len(plans), key, experiment, runner, factors, resolved, spec.nodes, spec.directory))
     return plans

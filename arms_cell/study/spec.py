@@ -6,6 +6,9 @@
     set: {run.max_sim_time: 40}   # the same value in every run
     grid:                         # every combination of these levels
       tissue.material.young_modulus: [25000, 50000, 100000]
+    cells:                        # and/or: named cells, each crossed with every grid point
+      default: {}
+      soft: {tissue.material.young_modulus: 25000}
     random:                       # and/or: seeded samples, each crossed with every grid point
       samples: 4
       seed: 7
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import math
 import random
+import re
 import shlex
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,10 +43,12 @@ from arms_cell.config.cell import REPLACEABLE_ROLES
 from arms_cell.config.files import parse_assignment
 from arms_cell.errors import ArmsCellError
 
-TOP_KEYS = ("base", "experiments", "set", "grid", "random", "timeout_s", "nodes")
+TOP_KEYS = ("base", "experiments", "set", "grid", "cells", "random", "timeout_s", "nodes")
 DISTRIBUTIONS = ("integers", "uniform", "log_uniform", "choice")
 #: Set by ``experiments``, so no factor may name it.
 EXPERIMENT_PARAMETER = "cutting_controller.online_correction"
+#: The factor that names a run's cell (``cells``).
+CELL_FACTOR = "cell"
 
 
 class StudySpecError(ArmsCellError, ValueError):
@@ -82,6 +88,7 @@ class StudySpec:
     experiments: tuple[int, ...] = (2,)
     fixed: dict[str, Any] = field(default_factory=dict)
     grid: dict[str, tuple[Any, ...]] = field(default_factory=dict)
+    cells: dict[str, dict[str, Any]] = field(default_factory=dict)  #: name -> the values that make that cell
     random_factors: tuple[RandomFactor, ...] = ()
     samples: int = 0
     seed: int = 0
@@ -91,8 +98,8 @@ class StudySpec:
 
     @property
     def factor_names(self) -> list[str]:
-        """The names that vary across runs (grid first, then the sampled ones)."""
-        return [*self.grid, *(f.name for f in self.random_factors)]
+        """The names that vary across runs (grid first, then the cell's name, then the sampled ones)."""
+        return [*self.grid, *([CELL_FACTOR] if self.cells else []), *(f.name for f in self.random_factors)]
 
     def draws(self) -> list[dict[str, Any]]:
         """The random samples, in order (one empty sample when nothing is sampled)."""
@@ -145,7 +152,19 @@ def _random_factor(source: str, key: str, name: str, value: Any) -> RandomFactor
     return RandomFactor(name, distribution, tuple(arguments))
 
 
-def _nodes(source: str, value: Any) -> dict[str, str]:
+def _cells(source: str, value: Any) -> dict[str, dict[str, Any]]:
+    """``cells``: named cells, each a mapping of flat parameter names to values."""
+    cells = dict(_mapping(source, "cells", value))
+    if not cells:
+        raise StudySpecError(source, "cells", value, "at least one named cell (default: {} is the defaults)")
+    for name in cells:
+        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
+            raise StudySpecError(source, "cells", name, "a cell's name is a word (letters, digits, _ . -)")
+    return {name: {n: _number(v) for n, v in _flat_names(source, f"cells.{name}", body or {}).items()}
+            for name, body in cells.items()}
+
+
+def parse_nodes(source: str, value: Any) -> dict[str, str]:
     """``nodes``: the roles given to the user's commands (``cell --node ROLE=COMMAND``)."""
     nodes = dict(_mapping(source, "nodes", value))
     for role, command in nodes.items():
@@ -206,18 +225,24 @@ def parse_study(document: Any, source: str, directory: Path) -> StudySpec:
         if not named:
             raise StudySpecError(source, "random.factors", named, "at least one sampled parameter")
         factors = tuple(_random_factor(source, "random.factors", n, v) for n, v in named.items())
+    cells = _cells(source, document["cells"]) if "cells" in document else {}
+    for cell, body in cells.items():
+        for name in body:
+            if name in grid or name in fixed:
+                raise StudySpecError(source, f"cells.{cell}.{name}", body[name],
+                                     "a parameter is either set, on the grid or given by the cells")
     for name in [*grid, *(f.name for f in factors)]:
         if name in fixed:
             raise StudySpecError(source, f"set.{name}", fixed[name], "a parameter is either set or a factor")
     for factor in factors:
-        if factor.name in grid:
+        if factor.name in grid or any(factor.name in body for body in cells.values()):
             raise StudySpecError(source, f"random.factors.{factor.name}", factor.distribution,
-                                 "a parameter is either on the grid or sampled")
+                                 "a parameter is either on the grid, given by the cells or sampled")
     timeout = _number(document.get("timeout_s", 900.0))
     if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or not timeout > 0:
         raise StudySpecError(source, "timeout_s", timeout, "a wall-clock time > 0 s")
-    return StudySpec(source, files, tuple(experiments), fixed, grid, factors, samples, seed, float(timeout),
-                     _nodes(source, document.get("nodes", {})), directory.resolve())
+    return StudySpec(source, files, tuple(experiments), fixed, grid, cells, factors, samples, seed, float(timeout),
+                     parse_nodes(source, document.get("nodes", {})), directory.resolve())
 
 
 def load_study(path: str | Path) -> StudySpec:
