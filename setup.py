@@ -18,6 +18,7 @@ EXECUTABLES = {
     "supervisor": "arms_cell.nodes.supervisor:main",
     "recorder": "arms_cell.nodes.recorder:main",
     "cell": "arms_cell.launch:main",
+    "conform": "arms_cell.conform:main",
     "report": "arms_cell.report.cli:main",
     "sweep": "arms_cell.study.cli:main",
     "score": "arms_cell.study.scorecard:main",

@@ -473,7 +473,8 @@ class Launcher:
             self.progress.open_line = False
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse_arguments(argv: list[str] | None = None) -> argparse.Namespace:
+    """``cell``'s command line (argparse exits 2 on a bad one)."""
     parser = argparse.ArgumentParser(prog="cell", **help_text(__doc__))
     parser.add_argument("--experiment", type=int, choices=(1, 2), default=2,
                         help="1: the guide line fixed at each passage's start; 2 (default): corrected online "
@@ -487,9 +488,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--domain", type=int, default=None, metavar="N", help="ROS_DOMAIN_ID for every node (0-101)")
     parser.add_argument("--timeout", type=float, default=900.0, metavar="S",
                         help="wall-clock limit of the run, s (default 900; 0: none)")
-    args = parser.parse_args(argv)
-    if args.domain is not None and not 0 <= args.domain <= 101:
-        print(f"cell: error: --domain {args.domain} is outside 0-101", file=sys.stderr)
+    return parser.parse_args(argv)
+
+
+def run_cell(launcher: Launcher) -> int:
+    """Run ``launcher``'s cell, Ctrl-C, SIGTERM and SIGHUP stopping it (and accepted by the nodes
+    it starts): ``cell``'s exit status. ``launcher.processes`` then holds every node started."""
+    domain = launcher.args.domain
+    if domain is not None and not 0 <= domain <= 101:
+        print(f"cell: error: --domain {domain} is outside 0-101", file=sys.stderr)
         return ExitCode.BAD_CONFIGURATION
 
     def interrupt(signum: int, frame: Any) -> None:
@@ -498,7 +505,11 @@ def main(argv: list[str] | None = None) -> int:
     accept_stop_signals()  # and so do the nodes it starts
     for signum in STOP_SIGNALS:  # SIGHUP: the terminal closed
         signal.signal(signum, interrupt)
-    return Launcher(args).run()
+    return launcher.run()
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_cell(Launcher(parse_arguments(argv)))
 
 
 if __name__ == "__main__":

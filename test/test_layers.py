@@ -25,6 +25,7 @@ LAYERS: list[set[str]] = [
     {"study"},  # studies over many cells (SPEC, runs on Ray, table, report)
     {"nodes"},  # the rclpy nodes
     {"launch", "experiment"},  # the commands that compose the nodes' code: the launcher, the in-process run
+    {"conform"},  # the check of a user's node, built on the launcher
 ]
 LAYER_OF = {name: index for index, names in enumerate(LAYERS) for name in names}
 #: Below the nodes nothing may import these (the core is plain Python over numpy/scipy/pinocchio).
