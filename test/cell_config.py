@@ -5,11 +5,20 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from arms_cell.config.files import write_parameter_file
 
 #: Faster knife moves: the same passages, about a third of the simulated time.
 QUICK_MOVES = {"supervisor.cut_speed": 0.25, "supervisor.move_speed": 0.4, "supervisor.min_move_duration": 0.2,
                "supervisor.start_delay": 0.2}
+
+
+def spec_of(document: dict, directory: Path) -> Path:
+    """directory/spec.yaml: a study's SPEC of ``document``."""
+    path = directory / "spec.yaml"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    return path
 
 
 def overlay(directory: Path, values: dict[str, Any]) -> Path:

@@ -8,7 +8,6 @@ import json
 from pathlib import Path
 
 import pytest
-import yaml
 
 from arms_cell.config.cell import load_cell_params
 from arms_cell.exit_codes import ExitCode
@@ -17,15 +16,10 @@ from arms_cell.study.outcome import RunStatus, outcome
 from arms_cell.study.plan import plan_runs
 from arms_cell.study.results import save_result
 from arms_cell.study.spec import CELL_FACTOR, StudySpecError, load_study
+from cell_config import spec_of
 
 YOUNG, FORCE = "tissue.material.young_modulus", "pulling_controller.desired_force"
 REPO = Path(__file__).resolve().parents[1]
-
-
-def spec_of(document: dict, tmp_path: Path) -> Path:
-    path = tmp_path / "spec.yaml"
-    path.write_text(yaml.safe_dump(document, sort_keys=False))
-    return path
 
 
 # -- named cells in a SPEC ------------------------------------------------------------------------

@@ -22,14 +22,9 @@ from arms_cell.study.progress import Progress, duration
 from arms_cell.study.report import success_table, write_report
 from arms_cell.study.results import finished_records, row, save_result, write_table
 from arms_cell.study.spec import StudySpecError, load_study, parse_study
+from cell_config import spec_of
 
 YOUNG, FORCE, SEED = "tissue.material.young_modulus", "pulling_controller.desired_force", "camera.seed"
-
-
-def spec_of(document: dict, tmp_path: Path) -> Path:
-    path = tmp_path / "spec.yaml"
-    path.write_text(yaml.safe_dump(document, sort_keys=False))
-    return path
 
 
 def test_a_grid_is_every_combination_in_order_with_the_set_values_everywhere(tmp_path) -> None:
