@@ -510,18 +510,29 @@ def _waited() -> str:
             + "; ".join(f"{step} of {', '.join(names)}" for step, names in grouped.items()) + ".")
 
 
+def _readers(topic: Topic, role: roles.Role) -> str:
+    """The other roles (the recorder aside) that read what ``role`` publishes on ``topic``:
+    none means only viewers and the bag do, so a node of yours may leave it out."""
+    names = [r.name for r in roles.ROLES if r not in (role, roles.role("recorder"))
+             and any(use.topic == topic for use in r.subscribes)]
+    return ", ".join(f"`{name}`" for name in names) or "viewers only (optional)"
+
+
 def _role_table(role: roles.Role) -> str:
-    """The topics a role subscribes and publishes: type, QoS, rate, and the vision.source they need."""
+    """The topics a role subscribes and publishes: type, QoS, rate, the vision.source they need,
+    and who reads what it publishes."""
     every = {t.name for t in ALL_TOPICS}
     rows = []
     for kind, uses in (("subscribes", role.subscribes), ("publishes", role.publishes)):
         if kind == "subscribes" and {use.topic.name for use in uses} == every:
             rows.append([kind, "every topic of `recorder.topics` (default: all of [graph.md](graph.md#topics))",
-                         "each topic's own", "as its publishers offer, depth `recorder.qos_depth`", "", ""])
+                         "each topic's own", "as its publishers offer, depth `recorder.qos_depth`", "", "", ""])
             continue
         rows += [[kind, f"`{use.topic.name}`", f"`{use.topic.msg_type}`", str(delivery_of(use.topic.name)),
-                  use.topic.rate, _only(use.source)] for use in uses]
-    return _table(["", "topic", "type", "QoS: reliability, durability, depth", "rate", "only with"], rows)
+                  use.topic.rate, _only(use.source), _readers(use.topic, role) if kind == "publishes" else ""]
+                 for use in uses]
+    return _table(["", "topic", "type", "QoS: reliability, durability, depth", "rate", "only with",
+                   "read by (besides the recorder)"], rows)
 
 
 def role_contracts(root: Path) -> str:
