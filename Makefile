@@ -90,9 +90,13 @@ docs: config
 docs-data: setup
 	source ./env.sh && python -m arms_cell.study.docs_tables --run
 
-# The reference scorecard (docs/scorecard.md): the package's own nodes on the standard set, in process; then `make docs`.
+# The scorecards of docs/scorecard.md: the package's own nodes on the standard set, in process
+# (~6 min), and the example controller's, in the node graph (~30 min); then `make docs`.
 docs-scorecard: setup
 	source ./env.sh && score --runner process --out docs/data/scorecard/reference
+	source ./env.sh && score --out docs/data/scorecard/pd_cutting_controller \
+	    --node cutting_controller='python3 examples/pd_cutting_controller/pd_cutting_controller/node.py'
+	rm -rf docs/data/scorecard/pd_cutting_controller/runs/*/{bag,logs,launcher.log}   # the card needs the summaries only
 
 # The fault matrix's figures for docs/troubleshooting.md (every row a whole cell, ~8 min); then `make docs`.
 docs-faults: setup

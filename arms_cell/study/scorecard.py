@@ -23,6 +23,7 @@ import argparse
 import csv
 import dataclasses
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -117,7 +118,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    command = "score " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = shlex.join(["score", *(sys.argv[1:] if argv is None else argv)])
     try:
         spec = standard_set(node_options(args.node))
         plans = plan_runs(spec, args.runner)
