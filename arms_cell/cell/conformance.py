@@ -27,7 +27,7 @@ from arms_cell.cell.timing import SUPERVISOR_DELAY, camera_schedule
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.roles import Answer, Every, Role
-from arms_cell.interfaces.stamps import period_ns, step_of_stamp
+from arms_cell.interfaces.stamps import ns_of_stamp, period_ns, step_of_stamp
 
 #: The rules, in the order they are reported.
 START_UP, STAMPS, TIMING, SIZES, FINITE, EXIT = (
@@ -100,7 +100,7 @@ def read_recording(bag: Path, answer: Answer, dt: float) -> Recording:
     wanted = [*asked, answer.topic.name, topics.SIM_STATUS.name]
     for message in read_bag(bag, wanted, allow_truncated=True):
         msg = message.message
-        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        ns = ns_of_stamp(msg.header.stamp)
         if message.topic == answer.topic.name:
             answers.append((ns, msg))
         elif message.topic == topics.SIM_STATUS.name:

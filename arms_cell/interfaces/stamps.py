@@ -29,7 +29,12 @@ def step_of_ns(ns: int, dt: float) -> int:
     return ns // period_ns(dt)
 
 
+def ns_of_stamp(stamp: Stamp) -> int:
+    """A stamp in nanoseconds."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
 def step_of_stamp(stamp: Stamp, dt: float) -> int:
     """The step k a stamp carries."""
-    return step_of_ns(stamp.sec * NS_PER_S + stamp.nanosec, dt)
+    return step_of_ns(ns_of_stamp(stamp), dt)
 

@@ -72,7 +72,7 @@ from arms_cell.errors import ArmsCellError, ConfigError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics as cell_topics
 from arms_cell.interfaces.delivery import LOCKSTEP_DEPTH
-from arms_cell.interfaces.stamps import NS_PER_S, step_of_ns
+from arms_cell.interfaces.stamps import NS_PER_S, ns_of_stamp, step_of_ns
 from arms_cell.interfaces.topics import TOPIC_TYPES
 from arms_cell.nodes.base import LeanLoop, message_class
 from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
@@ -223,8 +223,7 @@ class Recorder(Node):
             return None
         if data is not self._word_of[0]:  # decoded once per status, not at every burst
             status = deserialize_message(data, DiagnosticArray)
-            word = (status.header.stamp.sec * NS_PER_S + status.header.stamp.nanosec, status.status[0].message) \
-                if status.status else None
+            word = (ns_of_stamp(status.header.stamp), status.status[0].message) if status.status else None
             self._word_of = (data, word)
         return self._word_of[1]
 
