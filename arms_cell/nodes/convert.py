@@ -159,12 +159,16 @@ def supervisor_decision(stamp: Time, tick: SupervisorTick) -> SupervisorDecision
                               depth=float(tick.depth), pulling=tick.pulling, motion=knife)
 
 
+#: The ground truth's scalar fields, named alike in the message and in GroundTruth.
+_TRUTH_SCALARS = tuple(name for name in GroundTruthMessage.get_fields_and_field_types()
+                       if name not in ("header", "knife_position", "pulling_position"))
+
+
 def ground_truth(stamp: Time, truth: GroundTruth) -> GroundTruthMessage:
     """The sim's ground truth of a state (the stamp: the state's)."""
-    fields = {name: getattr(truth, name) for name in GroundTruthMessage.get_fields_and_field_types()
-              if name != "header"}
-    fields["knife_position"], fields["pulling_position"] = point(truth.knife_position), point(truth.pulling_position)
-    return GroundTruthMessage(header=header(stamp), **fields)
+    return GroundTruthMessage(header=header(stamp), knife_position=point(truth.knife_position),
+                              pulling_position=point(truth.pulling_position),
+                              **{name: getattr(truth, name) for name in _TRUTH_SCALARS})
 
 
 def diagnostic_status(name: str, message: str, values: dict[str, object],
