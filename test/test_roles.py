@@ -173,3 +173,13 @@ def test_each_node_offers_the_qos_of_its_topics(built: tuple[str, dict[str, Node
             offered = publisher.qos_profile
             assert (offered.reliability, offered.durability, offered.depth) == (
                 expected.reliability, expected.durability, expected.depth), f"{name} on {publisher.topic_name}"
+
+
+def test_each_node_waits_for_the_nodes_the_launcher_names(built: tuple[str, dict[str, Node]]) -> None:
+    """Every node reads lockstep.wait_for_nodes from the run's parameter file (the camera
+    controller included in a camera run), not the parameter's default."""
+    source, nodes = built
+    waited = sorted(name for name in cell_nodes(load_cell_params(assignments=[f"vision.source={source}"]))
+                    if name != "sim")
+    for name, node in nodes.items():
+        assert sorted(node.get_parameter("lockstep.wait_for_nodes").value) == waited, name

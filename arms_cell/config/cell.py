@@ -105,12 +105,12 @@ SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
 #: The groups each node declares (and validates) as ROS parameters.
 NODE_GROUPS: dict[str, tuple[str, ...]] = {
     "sim": ("cutting_arm", "pulling_arm", "camera_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
-    "vision": ("cutting_arm", "camera_arm", "sim", "camera", "vision"),
-    "cutting_controller": ("cutting_arm", "sim", "camera", "cutting_controller"),
-    "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "pulling_controller"),
-    "camera_controller": ("cutting_arm", "camera_arm", "sim", "camera", "vision", "camera_controller"),
-    "supervisor": ("cutting_arm", "sim", "camera", "vision", "supervisor"),
-    "recorder": ("recorder",),
+    "vision": ("cutting_arm", "camera_arm", "sim", "lockstep", "camera", "vision"),
+    "cutting_controller": ("cutting_arm", "sim", "lockstep", "camera", "cutting_controller"),
+    "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "lockstep", "pulling_controller"),
+    "camera_controller": ("cutting_arm", "camera_arm", "sim", "lockstep", "camera", "vision", "camera_controller"),
+    "supervisor": ("cutting_arm", "sim", "lockstep", "camera", "vision", "supervisor"),
+    "recorder": ("lockstep", "recorder"),
 }
 
 
