@@ -1,9 +1,10 @@
 """``cutting_controller``, ``pulling_controller`` and ``camera_controller``: the arms' control
 laws as nodes (the camera arm's only with ``vision.source: camera``).
 
-Each answers every state of its arm with an effort command stamped like that state, using
-the supervisor's decision of the previous period (and, for the knife, the latest guide line
-taken at or before it) — exactly the inputs the in-process runner gives the same cores.
+Each answers the state of step k of its arm with an effort command stamped like that state,
+using the supervisor's decision of step k − 2 (``arms_cell.cell.timing.SUPERVISOR_DELAY``; and,
+for the knife, the guide line of the last camera frame at least ``camera.latency`` old) —
+exactly the inputs the in-process runner gives the same cores.
 """
 
 from __future__ import annotations
