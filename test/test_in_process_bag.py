@@ -18,15 +18,15 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
 from arms_cell.bag.cdr import leads_with_time
 from arms_cell.cell.bag_summary import summary_from_bag
 from arms_cell.config import load_cell_params
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.stamps import NS_PER_S
+from arms_cell.interfaces.stamps import ns_of_stamp, step_of_stamp
 from arms_cell.nodes.base import message_class
 from cell_config import cell_result
+from own_types import typestore
 from test_graph import launcher
 
 pytestmark = pytest.mark.integration
@@ -41,7 +41,7 @@ ANSWERS = {topics.CUTTING_COMMAND.name, topics.PULLING_COMMAND.name, topics.CAME
            topics.SEGMENT.name, topics.SUPERVISOR_STATE.name, topics.GUIDE_LINE.name, topics.GUIDE_LINE_MARKER.name}
 #: The only value the two bags may differ in: the sim's real-time factor on /sim/status.
 WALL_VALUES = {"real_time_factor"}
-STORE = get_typestore(Stores.ROS2_JAZZY)
+STORE = typestore()
 
 
 class Recorded(NamedTuple):
@@ -75,12 +75,8 @@ def decoded(record: Recorded) -> Any:
 
 
 def answered_step(record: Recorded) -> int:
-    """The step of the state a node's answer answers (its stamp, or the segment's step field)."""
-    message = decoded(record)
-    if record.msg_type == topics.SEGMENT.msg_type:
-        return int(message.data[0])
-    stamp = message.header.stamp
-    return round((stamp.sec * NS_PER_S + stamp.nanosec) / (DT * NS_PER_S))
+    """The step of the state a node's answer answers (its stamp)."""
+    return step_of_stamp(decoded(record).header.stamp, DT)
 
 
 def same_bytes(alone: bytes, graph: bytes) -> bool:
@@ -122,7 +118,7 @@ def test_every_message_is_the_graphs_with_its_stamp_and_log_time(bags) -> None:
     logged at the same time where the message carries its stamp; /sim/status differs only in
     its real-time factor. The graph's bag has more only where its nodes answered the last state."""
     alone, graph = bags["alone"], bags["graph"]
-    last_step = round(alone.messages[topics.GROUND_TRUTH.name][-1].log_time / (DT * NS_PER_S))
+    last_step = answered_step(alone.messages[topics.GROUND_TRUTH.name][-1])
     assert last_step == 300
     compared = 0
     for topic, ours in alone.messages.items():
@@ -147,10 +143,12 @@ def test_every_message_is_the_graphs_with_its_stamp_and_log_time(bags) -> None:
     assert set(graph.messages) == set(alone.messages)
 
 
-def test_unstamped_messages_are_logged_at_the_sim_time_of_their_state(bags) -> None:
+def test_per_period_messages_are_logged_at_their_stamps_and_tf_at_the_time_of_its_state(bags) -> None:
     for topic in (topics.GROUND_TRUTH.name, topics.SEGMENT.name):
         records = bags["alone"].messages[topic]
-        assert [r.log_time for r in records] == [round(decoded(r).data[0] * DT * NS_PER_S) for r in records]
+        assert records and [r.log_time for r in records] == [ns_of_stamp(decoded(r).header.stamp) for r in records]
+    tf = bags["alone"].messages[topics.TF.name]
+    assert tf and [r.log_time for r in tf] == [ns_of_stamp(decoded(r).transforms[0].header.stamp) for r in tf]
 
 
 def test_independent_readers_decode_every_message_and_the_summary_is_the_runners(runs) -> None:

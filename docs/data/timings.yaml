@@ -7,8 +7,8 @@ timings:
   rows:
     - [make setup (first time), 1 min 34 s, 2026-12-16, "clean clone, quiet machine; building tf2_msgs took 13.7 s of it"]
     - [make setup (first time), 2 min 13 s, 2026-12-18, "fresh clone, loaded machine"]
-    - [make run, 2 min 7 s, 2026-12-23, "clean clone after make test, quiet machine: 32.8 s simulated at x0.30 while stepping"]
+    - [make run, 2 min 14 s, 2026-12-24, "working checkout, quiet machine: 32.8 s simulated at x0.29 while stepping"]
     - [experiment (one in-process run to separation), about 35 s, 2026-12-14, alone on a free core]
     - [experiment --set vision.source=camera, about 100 s, 2026-12-16, alone on a free core]
-    - [make test, 16 min 21 s, 2026-12-23, "clean clone (.ci/run), 1148 tests; 18 min 6 s with the set-up, pip's cache warm"]
+    - [make test, 25 min 23 s, 2026-12-24, "clean clone (.ci/run), 1297 tests; 27 min 30 s with the set-up (the message packages 19.9 s of it), pip's cache warm"]
     - [make test-fast, 1 min 37 s to 2 min 4 s, 2026-12-23, "1048 tests (the unit tier), in the working checkout, two runs"]
