@@ -133,19 +133,26 @@ class Scene:
         camera = self._readings[CAMERA_ARM]
         return self.view.render(camera.tool_rotation, camera.tool_position)
 
-    def valley_reading(self) -> ValleyReading | None:
-        """The knife against the true valley of the current passage (:mod:`arms_cell.sim.valley`:
-        the midline of the current faces of the level at the passage's depth, among the links
-        intact at its start); None before the first passage, or off the faces' span in x."""
+    def valley_faces(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The current passage's valley (:mod:`arms_cell.sim.valley`): the current nodes on A's and
+        on B's face ((M, 3) each, m) of the level at the passage's depth, among the links intact at
+        its start; None before the first passage or when none of them was intact."""
         if self.passage == 0:
             return None
-        tissue = self.tissue
-        ends = tissue.link_endpoints()
+        ends = self.tissue.link_endpoints()
         level = level_of_passage(self.link_levels, ends[:, 0, 2], self.links_at_passage_start,
                                  self.params.supervisor.depth_of(self.passage))
         if not level.any():
             return None
-        return read_valley(ends[level, 0], ends[level, 1], self._readings["cutting_arm"].tool_position,
+        return ends[level, 0], ends[level, 1]
+
+    def valley_reading(self) -> ValleyReading | None:
+        """The knife against the true valley of the current passage (:meth:`valley_faces`); None
+        before the first passage, or off the faces' span in x."""
+        faces = self.valley_faces()
+        if faces is None:
+            return None
+        return read_valley(*faces, self._readings["cutting_arm"].tool_position,
                            2.0 * self.params.tissue.cutting.tolerance)
 
     def ground_truth(self) -> GroundTruth:

@@ -112,3 +112,11 @@ def read_valley(face_a: np.ndarray, face_b: np.ndarray, knife: np.ndarray, wide_
     if not defined:
         return None
     return ValleyReading(error, gap, None if math.isnan(clearance) else clearance)
+
+
+def midline_at(face_a: np.ndarray, face_b: np.ndarray, x: float) -> float | None:
+    """y_v(x) of the module docstring (m): the midline of the faces' nodes ((M, 3) each, m, any
+    order) at ``x`` (m); None outside either face's span."""
+    on_a, y_a, _ = _polyline_at(np.asarray(face_a, dtype=float), float(x))
+    on_b, y_b, _ = _polyline_at(np.asarray(face_b, dtype=float), float(x))
+    return 0.5 * (y_a + y_b) if on_a and on_b else None
