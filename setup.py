@@ -17,6 +17,7 @@ EXECUTABLES = {
     "camera_controller": "arms_cell.nodes.controllers:camera_main",
     "supervisor": "arms_cell.nodes.supervisor:main",
     "recorder": "arms_cell.nodes.recorder:main",
+    "viewer": "arms_cell.nodes.viewer:main",
     "cell": "arms_cell.launch:main",
     "conform": "arms_cell.conform:main",
     "report": "arms_cell.report.cli:main",

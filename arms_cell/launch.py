@@ -3,6 +3,7 @@ shows progress, stops them, and writes the run's summary from its bag.
 
     cell --experiment {1,2} --out DIR [--overwrite] [--params-file FILE ...]
          [--set NAME=VALUE ...] [--node ROLE=COMMAND ...] [--domain N] [--timeout S]
+         [--view [--view-port PORT]]
 
 The run's parameters are the package's defaults overlaid by each ``--params-file`` and then
 by each ``--set``; they are validated and checked (preflight) before any node starts, and
@@ -37,6 +38,11 @@ program is not found is refused before any node starts (exit 2). summary.json's 
 params.yaml's header name the roles replaced and their commands. A node of yours does not
 watch the launcher's lifeline: the launcher ends it through its process group (SIGINT, then
 SIGKILL after 10 s), so it outlives a launcher that is killed (SIGKILL).
+
+``--view`` also starts the ``viewer`` node, the live view for the Foxglove app (desktop or web)
+on ws://localhost:PORT (``--view-port``, default 8765; docs/viewing.md): off the lockstep's path,
+no node waits for it, and a viewer that ends is named while the cell runs on. A port already in
+use is refused before any node starts (exit 2).
 """
 
 from __future__ import annotations
@@ -59,13 +65,15 @@ from arms_cell.cell.bag_summary import summary_from_bag
 from arms_cell.cell.metrics import FAILED, INTERRUPTED
 from arms_cell.cell.cli import add_output_arguments, claim_output, print_summary, write_run_parameters, write_summary
 from arms_cell.cell.preflight import check_cell
-from arms_cell.config.cell import CELL_NODES, REPLACEABLE_ROLES, CellParams
+from arms_cell.config.cell import CELL_NODES, OPTIONAL_NODES, REPLACEABLE_ROLES, CellParams
 from arms_cell.config.cli import add_parameter_arguments, help_text, parameters_of
+from arms_cell.config.viewer import VIEWER, ViewerParams
 from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces import topics
 from arms_cell.nodes.lifeline import LAUNCHER_PID_ENV, STOP_SIGNALS, accept_stop_signals
 from arms_cell.resources import PACKAGE_NAME
+from arms_cell.view.ports import check_port, view_urls
 
 #: With ``vision.source: camera`` the camera arm's controller runs too.
 CAMERA_NODES = ["camera_controller"]
@@ -245,22 +253,40 @@ class Launcher:
         self.env = {**node_environment(args.domain), LAUNCHER_PID_ENV: str(os.getpid())}  # the nodes' lifeline
         self.failure = ""  # why the run ended early, for the summary
         self.own_nodes: dict[str, list[str]] = {}  # role -> the user's command that runs it (--node)
+        self.optional_ended: set[str] = set()  # the optional nodes whose end was said
 
     # -- processes --------------------------------------------------------------------------
-    def start(self, name: str, params_file: Path) -> NodeProcess:
+    def start(self, name: str, params_file: Path, arguments: tuple[str, ...] = ()) -> NodeProcess:
+        """Start node ``name`` with the run's parameter file (and ``arguments`` after its own)."""
         log = self.out / "logs" / f"{name}.log"
         handle = open(log, "w")
-        process = subprocess.Popen(node_command(name, params_file, self.own_nodes.get(name)), stdout=handle,
-                                   stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
+        process = subprocess.Popen([*node_command(name, params_file, self.own_nodes.get(name)), *arguments],
+                                   stdout=handle, stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
         node = NodeProcess(name, process, log, handle)
         self.processes.append(node)
         return node
 
     def dead(self) -> NodeProcess | None:
+        """The first node of the cell that has ended; an optional node that has ended is named
+        once on stderr, and the cell runs on."""
         for node in self.processes:
-            if node.process.poll() is not None:
+            if node.process.poll() is None:
+                continue
+            if node.name not in OPTIONAL_NODES:
                 return node
+            if node.name not in self.optional_ended:
+                self.optional_ended.add(node.name)
+                self.end_progress_line()
+                print(f"cell: the {node.name} ended with exit code {node.process.returncode} (its log: {node.log}); "
+                      f"the cell runs on. Its last lines:\n{node.tail(5)}", file=sys.stderr)
         return None
+
+    def start_viewer(self, params_file: Path) -> None:
+        """The live view (``--view``), on ``--view-port``; says where to open it."""
+        self.start(VIEWER, params_file, ("-p", f"{VIEWER}.port:={self.args.view_port}"))
+        address, app = view_urls(self.args.view_port)
+        print(f"cell: live view on {address}: open {app} (or, in the Foxglove desktop app, Open connection -> "
+              f"Foxglove WebSocket -> {address}) with the layout foxglove/cell.json", flush=True)
 
     def stop(self, names: list[str] | None = None) -> None:
         """SIGINT the nodes (all, in reverse start order, or ``names``; then SIGCONT, so that a
@@ -287,6 +313,8 @@ class Launcher:
             params = parameters_of(self.args, self.args.experiment)
             check_cell(params)
             self.own_nodes = own_nodes(self.args.node, params)
+            if self.args.view:
+                check_port(ViewerParams().host, self.args.view_port)
             claim_output(self.out, self.args.overwrite)
         except ArmsCellError as exc:
             print(f"cell: error: {exc}", file=sys.stderr)
@@ -313,6 +341,8 @@ class Launcher:
             # wait for the graph, arms_cell.nodes.base.DrainingNode.graph_missing)
             for name in cell_nodes(params):
                 self.start(name, params_file)
+            if self.args.view:
+                self.start_viewer(params_file)
             end = self.watch(monitor, params)
         except Interrupted:
             for signum in STOP_SIGNALS:  # the stop below is bounded; a second Ctrl-C would cut it short
@@ -463,7 +493,7 @@ class Launcher:
         """What the start waits for: the nodes the launcher's node does not see yet, else the
         sim's first state (the nodes' own wait for the graph, ``lockstep.start_grace``)."""
         seen = set(monitor.get_node_names())
-        unseen = [node.name for node in self.processes if node.name not in seen]
+        unseen = [node.name for node in self.processes if node.name not in seen and node.name not in OPTIONAL_NODES]
         return f"nodes: {', '.join(unseen)}" if unseen else "the first state (discovery)"
 
     def end_progress_line(self) -> None:
@@ -488,7 +518,22 @@ def parse_arguments(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--domain", type=int, default=None, metavar="N", help="ROS_DOMAIN_ID for every node (0-101)")
     parser.add_argument("--timeout", type=float, default=900.0, metavar="S",
                         help="wall-clock limit of the run, s (default 900; 0: none)")
+    parser.add_argument("--view", action="store_true",
+                        help="also serve the live view for the Foxglove app on ws://localhost:PORT (docs/viewing.md)")
+    parser.add_argument("--view-port", type=_port, default=ViewerParams().port, metavar="PORT",
+                        help=f"the live view's TCP port (default {ViewerParams().port})")
     return parser.parse_args(argv)
+
+
+def _port(text: str) -> int:
+    """A TCP port from the command line (argparse's type: a bad one exits 2 naming it)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = 0
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1-65535)")
+    return port
 
 
 def run_cell(launcher: Launcher) -> int:

@@ -21,7 +21,7 @@ LAYERS: list[set[str]] = [
     {"sim", "vision", "control"},  # the physics, the camera, the laws: independent of each other
     {"supervisor"},  # the passages (plans with control's trajectories)
     {"cell"},  # the composition: tasks, timing, lockstep, in-process runner, metrics
-    {"report"},  # figures from bags
+    {"report", "view"},  # figures from bags; the live view's server (Foxglove WebSocket)
     {"study"},  # studies over many cells (SPEC, runs on Ray, table, report)
     {"nodes"},  # the rclpy nodes
     {"launch", "experiment"},  # the commands that compose the nodes' code: the launcher, the in-process run

@@ -142,6 +142,9 @@ def cell_params(values: Mapping[str, Any], origin: Mapping[str, str] | None = No
 #: the sim first); camera_controller runs with ``vision.source: camera`` only.
 CELL_NODES = ("recorder", "vision", "cutting_controller", "pulling_controller", "supervisor", "camera_controller",
               "sim")
+#: The optional nodes, started on request only (``cell --view``): off the lockstep's path, no node
+#: waits for them (they are not in ``lockstep.wait_for_nodes``), nor do they wait for any.
+OPTIONAL_NODES = ("viewer",)
 #: The roles of the graph a node of the user's may take (``cell --node ROLE=COMMAND``): every node
 #: but the recorder, which keeps the run's books.
 REPLACEABLE_ROLES = tuple(name for name in CELL_NODES if name != "recorder")

@@ -21,6 +21,7 @@ from enum import Enum
 from arms_cell.errors import ArmsCellError
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.topics import Topic
+from arms_cell.interfaces.view import VIEWED
 
 #: The values of ``vision.source``: the guide line from the links' nodes, or from the
 #: eye-in-hand camera's images (the camera arm and its controller then run too).
@@ -192,6 +193,15 @@ RECORDER = Role(
 #: Every role of the graph.
 ROLES = (SIM, VISION, CUTTING_CONTROLLER, PULLING_CONTROLLER, CAMERA_CONTROLLER, SUPERVISOR, RECORDER)
 _BY_NAME = {r.name: r for r in ROLES}
+
+#: The live view (``cell --view``): the viewed topics, as they are, to the Foxglove app.
+VIEWER = Role(
+    "viewer", "Serves the live view: forwards the viewed topics, as they are, to the Foxglove app over WebSocket.",
+    (_SIM_TIME, *(Use(topic) for topic in VIEWED)), ())
+#: The optional roles, started on request and off the lockstep's path: they answer nothing, no
+#: node waits for them, and what they read stays "viewers only" in the roles' tables (a node of
+#: yours may still leave it out).
+OPTIONAL_ROLES = (VIEWER,)
 
 
 def role(name: str) -> Role:
