@@ -130,6 +130,8 @@
       max_correction: 0.05
       # Delta y is measured this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])
       correction_lookahead: 0.02
+      # Delta y adds the valley's shape between the measured point and the knife, from the lines of the last correction_window in which the knife's x was still ahead of the measured point (false: the offset measured ahead is applied as it is at the knife) (bool)
+      correction_shape: true
       # Delta y uses only guide-line points within this height of the knife's set point, m (number in [0, 0.1])
       correction_level_band: 0.005
     pulling_controller:

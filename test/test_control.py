@@ -12,7 +12,7 @@ import pytest
 from arms_cell.control.brake import brake_torque
 from arms_cell.control.cartesian import HoldTarget, joint_torque
 from arms_cell.config import CellParams
-from arms_cell.control.computed_torque import ComputedTorqueController, PredictiveCorrection, guide_y_at
+from arms_cell.control.computed_torque import ComputedTorqueController, PredictiveCorrection, ValleyShape, guide_y_at
 from arms_cell.control.impedance import ImpedanceController
 from arms_cell.control.trajectory import PassageTrajectory
 from arms_cell.model.arms import load_arm
@@ -182,6 +182,41 @@ def test_predictor_follows_constant_acceleration_starts_from_the_first_line_and_
     bounded = PredictiveCorrection(window=0.2, horizon=0.05, bound=0.02)
     bounded.measure(0.0, 1.0)
     assert bounded.predict(0.0) == (0.02, 0.0, 0.0)
+
+
+def valley_offset(x: float) -> float:
+    """A valley whose offset from a straight plan y^d = 0.2 m grows along x (m)."""
+    return 0.002 + 0.05 * (x - 0.3)
+
+
+def seen_line(x_from: float, offset=valley_offset) -> np.ndarray:
+    """The line seen at the knife's level from ``x_from`` on (m): the valley, plan + offset."""
+    xs = np.linspace(x_from, 0.55, 40)
+    return np.column_stack([xs, [0.2 + offset(x) for x in xs], np.full_like(xs, 0.349)])
+
+
+def test_the_valleys_shape_carries_the_offset_measured_ahead_to_the_knife() -> None:
+    """Lines taken while the knife moves along +x, each measured 20 mm ahead of the knife: the
+    shape from the measured point back to the knife is the one those lines saw."""
+    shape, plan = ValleyShape(window=0.2), (lambda x: 0.2)
+    assert shape.between(0.35, 0.37, 1.0, plan, 0.02) is None  # no line yet
+    for j in range(10):  # the knife at 0.30 + 3 mm per frame
+        knife = 0.30 + 0.003 * j
+        shape.add(j / 30.0, knife + 0.02, seen_line(knife + 0.01))
+    x_knife = 0.30 + 0.003 * 9 + 0.001
+    expected = valley_offset(x_knife) - valley_offset(x_knife + 0.02)
+    assert shape.between(x_knife, x_knife + 0.02, 1.0, plan, 0.02) == pytest.approx(expected, abs=1e-12)
+    # a line measured beyond the knife's x (it no longer saw the knife's x ahead) does not count,
+    # nor one more than the window older than the newest that does
+    shape.add(0.4, x_knife + 0.005, seen_line(x_knife + 0.004, lambda x: 0.01))
+    old = ValleyShape(window=0.05)
+    old.add(0.0, 0.30, seen_line(0.29, lambda x: -0.01))
+    old.add(0.1, 0.31, seen_line(0.30))
+    assert shape.between(x_knife, x_knife + 0.02, 1.0, plan, 0.02) == pytest.approx(expected, abs=1e-12)
+    assert old.between(0.32, 0.34, 1.0, plan, 0.02) == pytest.approx(valley_offset(0.32) - valley_offset(0.34))
+    assert shape.between(0.29, 0.31, 1.0, plan, 0.02) is None  # every line was measured beyond x = 0.29
+    shape.reset()
+    assert shape.between(x_knife, x_knife + 0.02, 1.0, plan, 0.02) is None
 
 
 def test_guide_y_at_interpolates_inside_and_refuses_outside() -> None:

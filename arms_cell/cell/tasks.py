@@ -53,7 +53,7 @@ class CuttingArmTask:
             target = self.controller.corrected(target, state, guide_line, stamp, motion.planned_y_at, t,
                                                motion.direction)
         else:
-            self.controller.correction.reset()
+            self.controller.reset_correction()
         return CuttingCommand(self.controller.torque(q, v, target, state), target, state.position)
 
 

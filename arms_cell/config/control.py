@@ -53,6 +53,10 @@ class CuttingControllerParams(PoseTaskParams):
     max_correction: float = param(0.05, "bound on |Delta y|, m", 0.0, 0.5)
     correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x (or at the "
                                         "line's last point before there), m", 0.0, 0.2)
+    correction_shape: bool = param(True, "Delta y adds the valley's shape between the measured point and the knife, "
+                                   "from the lines of the last correction_window in which the knife's x was still "
+                                   "ahead of the measured point (false: the offset measured ahead is applied as it "
+                                   "is at the knife)")
     correction_level_band: float = param(0.005, "Delta y uses only guide-line points within this height of the "
                                          "knife's set point, m", 0.0, 0.1)
 

@@ -13,6 +13,9 @@ point between the two).
 Each line is carried forward from its image's stamp toward the current time (at most
 ``correction_horizon``), with Delta y's rate and acceleration fed forward
 (:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start.
+With ``correction_shape``, the offset measured ahead is carried back to the knife by the valley's
+shape seen in the earlier lines (:class:`ValleyShape`): the valley's offset from the plan changes
+along x, by as much over the lookahead as the correction itself corrects.
 The law (15)-(17) alone (:class:`CartesianComputedTorque`) is also the camera arm's pose task.
 """
 
@@ -119,6 +122,50 @@ def guide_y_at(guide_line: np.ndarray, x: float, z: float | None = None, band: f
     return x_seen, float(np.interp(x_seen, xs, guide_line[:, 1]))
 
 
+class ValleyShape:
+    """The valley's offset from the planned line between two x, from the lines seen earlier.
+
+    A line j (stamped t_j, measured at x_j: the point ``correction_lookahead`` ahead of the knife
+    when it came) still saw, ahead of x_j, the valley where the knife is now. With
+    δ_j(x) = y_g,j(x) − y^d(x) the offset of line j from the plan (its points at the knife's level),
+    the shape between the point measured now x_m and the knife's x_k is
+
+        s = mean_j [δ_j(x_k) − δ_j(x_m)]
+
+    over the lines whose measuring point had not passed x_k (direction · (x_k − x_j) ≥ 0), the
+    newest of them and those up to ``window`` (s) older. δ(x_m) + s is then the offset at x_k,
+    the valley's shape taken from the earlier lines and its motion since from the latest one.
+    """
+
+    def __init__(self, window: float) -> None:
+        self.window = window
+        self._lines: list[tuple[float, float, np.ndarray]] = []  # (t_j s, x_j m, the line's level points)
+
+    def reset(self) -> None:
+        """Forget every line (between passages)."""
+        self._lines.clear()
+
+    def add(self, stamp: float, x_measured: float, level_line: np.ndarray) -> None:
+        """Keep line ``level_line`` ((M, 3) m, ordered by x, at the knife's level), measured at x (m)."""
+        self._lines.append((float(stamp), float(x_measured), level_line))
+
+    def between(self, x_knife: float, x_measured: float, direction: float,
+                planned_y_at: Callable[[float], float], reach: float) -> float | None:
+        """s (m) from x_m = ``x_measured`` to x_k = ``x_knife``; None if no line saw both (x_m
+        read up to ``reach`` (m) beyond a line's end, as the correction reads it)."""
+        earlier = [(stamp, line) for stamp, x_j, line in self._lines if direction * (x_knife - x_j) >= 0.0]
+        if not earlier:
+            return None
+        oldest = earlier[-1][0] - self.window
+        shapes = []
+        for stamp, line in earlier:
+            at_knife = guide_y_at(line, x_knife) if stamp >= oldest else None
+            at_measured = guide_y_at(line, x_measured, reach=reach) if at_knife is not None else None
+            if at_measured is not None:
+                shapes.append((at_knife[1] - planned_y_at(at_knife[0])) - (at_measured[1] - planned_y_at(at_measured[0])))
+        return float(np.mean(shapes)) if shapes else None
+
+
 class CartesianComputedTorque:
     """Eqs. (15)-(17) on a tool pose target, with torque limits (the cutting and camera arms)."""
 
@@ -152,6 +199,12 @@ class ComputedTorqueController(CartesianComputedTorque):
         super().__init__(model, params, q_rest)
         self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon,
                                                params.max_correction)
+        self.shape = ValleyShape(params.correction_window)
+
+    def reset_correction(self) -> None:
+        """Forget the lines of the passage (outside the cut)."""
+        self.correction.reset()
+        self.shape.reset()
 
     def corrected(
         self,
@@ -166,16 +219,29 @@ class ComputedTorqueController(CartesianComputedTorque):
         """Eq. (18): y*^d = y^d + Δy, ẏ*^d = ẏ^d + Δẏ, ÿ*^d = ÿ^d + Δÿ at time ``t`` (s), Δ from
         :class:`PredictiveCorrection`; a line (stamped ``stamp``, s) not seen before is measured
         ``correction_lookahead`` ahead of the knife in x (``direction``: the sign of its travel),
-        or at the nearest point of its level between the knife and there (the passage's end)."""
+        or at the nearest point of its level between the knife and there (the passage's end).
+
+        With ``correction_shape`` the measurement is carried to the knife by :class:`ValleyShape`,
+        at the x the knife will have when it follows it: the knife follows a change of its set point
+        with the position loop's lag K_d/K_p (the steady lag of (15) behind a ramp), and the line is
+        t − stamp old, so x_k = x + |ẋ^d| (K_d/K_p + t − stamp) along the travel."""
         if not self.params.online_correction:
             return target
         if guide_line is not None and stamp > self.correction.last_stamp:
-            lookahead = self.params.correction_lookahead
-            seen = guide_y_at(guide_line, float(state.position[0]) + direction * lookahead, float(target.position[2]),
-                              self.params.correction_level_band, lookahead)
+            params = self.params
+            lookahead, knife_z = params.correction_lookahead, float(target.position[2])
+            level_line = guide_line[np.abs(guide_line[:, 2] - knife_z) <= params.correction_level_band]
+            seen = guide_y_at(level_line, float(state.position[0]) + direction * lookahead, reach=lookahead)
             if seen is not None:
                 x_seen, y_guide = seen
-                self.correction.measure(stamp, y_guide - planned_y_at(x_seen))
+                delta = y_guide - planned_y_at(x_seen)
+                if params.correction_shape:
+                    lag = params.kd_position / params.kp_position + (t - stamp)
+                    x_knife = float(state.position[0]) + direction * abs(float(target.velocity[0])) * lag
+                    shape = self.shape.between(x_knife, x_seen, direction, planned_y_at, lookahead)
+                    self.shape.add(stamp, x_seen, level_line)
+                    delta += 0.0 if shape is None else shape
+                self.correction.measure(stamp, delta)
         delta, rate, acceleration = self.correction.predict(t)
         position, velocity, accel = target.position.copy(), target.velocity.copy(), target.acceleration.copy()
         position[1] += delta
