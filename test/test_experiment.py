@@ -69,6 +69,9 @@ def assert_table_ii_claims(summary: dict) -> None:
 @pytest.mark.slow
 def test_experiment_2_tracks_the_moving_guide_line_and_holds_the_pull_on_every_passage(experiment_2) -> None:
     assert_table_ii_claims(experiment_2)
+    # the valley's shape carried to the knife: half a millimetre RMS on passages 1-4 (measured
+    # 0.40-0.45 mm; passage 5, where the last links hold little, 0.62 mm)
+    assert all(p["tracking_error_rms_m"] < 0.5e-3 for p in experiment_2["passages"][:4]), experiment_2["passages"]
 
 
 @pytest.mark.slow
@@ -84,12 +87,12 @@ def test_the_claims_hold_at_the_configuration_for_watching_live() -> None:
 @pytest.mark.slow
 def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_2) -> None:
     """The paper's baseline (the line fitted at the end of each descent, not corrected) tracks
-    worse than experiment 2 on every passage (measured: 1.5–2.2 times the RMS)."""
+    worse than experiment 2 on every passage (measured: 1.8–2.3 times the RMS)."""
     experiment_1 = InProcessCell(load_cell_params(experiment=1)).run()
     assert experiment_1["outcome"] == "separated" and not experiment_1["online_correction"]
     assert len(experiment_1["passages"]) == len(experiment_2["passages"])
     for baseline, corrected in zip(experiment_1["passages"], experiment_2["passages"]):
-        assert baseline["tracking_error_rms_m"] > 1.3 * corrected["tracking_error_rms_m"], (baseline, corrected)
+        assert baseline["tracking_error_rms_m"] > 1.5 * corrected["tracking_error_rms_m"], (baseline, corrected)
 
 
 @pytest.mark.slow

@@ -18,6 +18,8 @@ measures, x_a = x_k + L along the travel (L = ``correction_lookahead``):
                                                                         (noise, the lines' age,
                                                                         the seen line's bias)
 
+With ``correction_shape`` (the default) Δy already carries the shape back to the knife, so the
+shape and measurement terms largely cancel: their sum, the set point's error, is what remains.
 The seen line's own bias is reported beside them: y_g − y_v at the point of the latest line the
 correction reads (within ``correction_level_band`` of the knife's level). All are differences in
 y (m; the summary's tracking error is the distance, these divided by √(1 + slope²)), over the

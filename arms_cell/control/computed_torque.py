@@ -236,7 +236,8 @@ class ComputedTorqueController(CartesianComputedTorque):
                 x_seen, y_guide = seen
                 delta = y_guide - planned_y_at(x_seen)
                 if params.correction_shape:
-                    lag = params.kd_position / params.kp_position + (t - stamp)
+                    loop_lag = params.kd_position / params.kp_position if params.kp_position > 0.0 else 0.0
+                    lag = loop_lag + (t - stamp)
                     x_knife = float(state.position[0]) + direction * abs(float(target.velocity[0])) * lag
                     shape = self.shape.between(x_knife, x_seen, direction, planned_y_at, lookahead)
                     self.shape.add(stamp, x_seen, level_line)
