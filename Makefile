@@ -84,7 +84,7 @@ clean:
 # docs/*.md (the parameter and topic tables, and the figures of docs/data/ and the committed
 # studies; tests check them); `make docs-data` re-runs the in-process runs of docs/data/runs/
 # those figures come from (then `make docs`).
-.PHONY: docs docs-data docs-faults docs-scorecard
+.PHONY: docs docs-data docs-faults docs-scorecard docs-studies
 docs: config
 
 docs-data: setup
@@ -97,6 +97,14 @@ docs-scorecard: setup
 	source ./env.sh && score --out docs/data/scorecard/pd_cutting_controller \
 	    --node cutting_controller='python3 examples/pd_cutting_controller/pd_cutting_controller/node.py'
 	rm -rf docs/data/scorecard/pd_cutting_controller/runs/*/{bag,logs,launcher.log}   # the card needs the summaries only
+
+# The committed studies of docs/studies.md, results.md and camera.md, in process on 2 workers
+# (~40 min in all, most of it the variations' camera runs); rerunning resumes; then `make docs`.
+STUDIES := small correction variations
+docs-studies: setup
+	source ./env.sh && for study in $(STUDIES); do \
+	    sweep config/sweep_$$study.yaml --out docs/data/study_$$study --workers 2 || exit 1; done
+	source ./env.sh && sweep config/sweep_example.yaml --out docs/study_example --workers 2
 
 # The fault matrix's figures for docs/troubleshooting.md (every row a whole cell, ~8 min); then `make docs`.
 docs-faults: setup

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -85,3 +86,40 @@ def test_a_run_whose_parameters_changed_is_marked_stale() -> None:
     del changed["values"]["tissue.backend"]
     assert docs_tables.stale_parameters(RUNS["exp2"], changed) == [
         "camera.seed", "tissue.backend (new)", "no.such.parameter (gone)"]
+
+
+def _variation_summary(rms_mm: list[float], max_mm: list[float], damage: int = 0, links: int = 16) -> dict:
+    return {"outcome": "separated", "muscle_damage": damage, "muscle_damage_max_depth_m": 0.002 * damage,
+            "passages": [{"tracking_error_rms_m": r * 1e-3, "tracking_error_max_m": m * 1e-3, "links_cut": links,
+                          "pulling_force_mean_n": 99.8, "pulling_force_std_n": 0.3} for r, m in zip(rms_mm, max_mm)]}
+
+
+def test_the_variations_table_counts_the_cells_that_meet_each_claim(tmp_path: Path) -> None:
+    """Two cells: one meets every claim, the other's experiment 2 passes 1 mm RMS and 2 mm max on
+    its last passage, damages a muscle, and its experiment 1 is only 1.2 times worse there."""
+    spec = tmp_path / docs_tables.VARIATIONS_SPEC
+    spec.parent.mkdir(parents=True)
+    spec.write_text("experiments: [1, 2]\ngrid:\n  vision.source: [geometric]\n"
+                    "cells:\n  good: {}\n  bad: {tissue.material.young_modulus: 25000}\n")
+    runs = {("good", 2): _variation_summary([0.4, 0.5], [1.2, 1.9]),
+            ("good", 1): _variation_summary([0.9, 1.0], [2.0, 2.5]),
+            ("bad", 2): _variation_summary([0.6, 1.1], [1.5, 2.4], damage=1),
+            ("bad", 1): _variation_summary([1.2, 1.32], [2.0, 3.0])}
+    folder = tmp_path / docs_tables.VARIATIONS_STUDY
+    lines = ["key,experiment,runner,vision.source,cell,status"]
+    for (cell, experiment), summary in runs.items():
+        key = f"{cell}{experiment}"
+        (folder / "runs" / key).mkdir(parents=True)
+        (folder / "runs" / key / "summary.json").write_text(json.dumps(summary))
+        lines.append(f"{key},{experiment},process,geometric,{cell},separated")
+    (folder / "results.csv").write_text("\n".join(lines) + "\n")
+    text = docs_tables.variations_table("geometric", contrast=1.5)(tmp_path)
+    good = next(line for line in text.splitlines() if line.startswith("| `good`"))
+    bad = next(line for line in text.splitlines() if line.startswith("| `bad`"))
+    assert "| 0.40/0.50 | 1.20/1.90 | 0.90/1.00 | 2.0–2.2 | 0 / 0 |" in good
+    assert "`tissue.material.young_modulus=25000`" in bad and "| 1.2–2.0 | 1 (2.0 mm deep) / 0 |" in bad
+    assert ("Of the 2 cells, both experiments separate level by level (the same links in every passage) in 2; "
+            "experiment 2's RMS is under 1 mm on every passage in 1 and its max under 2 mm on every passage in 1; "
+            "neither experiment damages a muscle in 1; experiment 1's RMS is at least 1.5 times experiment 2's on "
+            "every passage in 1.") in text
+    assert "0 of the 4 runs" in text and "**stale**" in text  # these keys are not the spec's runs

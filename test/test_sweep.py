@@ -60,7 +60,7 @@ def test_a_2x2_sweep_on_two_workers_gives_each_cells_own_summary_and_resumes(loc
     swept = time.perf_counter() - start
     records = {r["key"]: r for r in map(json.loads, map(Path.read_text, out.glob("runs/*/record.json")))}
     assert len(records) == 4 and {r["status"] for r in records.values()} == {"not separated"}
-    assert len({r["pid"] for r in records.values()}) == 2  # both workers ran cells
+    assert len({r["pid"] for r in records.values()}) == 4  # every run in a fresh worker (PyBullet frees memory at exit only)
     for record in records.values():
         sets = [f"{name}={value}" for name, value in {**SHORT, **record["factors"]}.items()]
         alone = json.loads(json.dumps(InProcessCell(load_cell_params([], sets, experiment=2)).run()))

@@ -118,7 +118,10 @@ def run_plans(plans: list[RunPlan], out: Path, session: RaySession, timeout_s: f
     if execute is None:
         from arms_cell.study.execute import execute_run as execute
 
-    remote = ray.remote(num_cpus=session.options.cpus_per_run, max_retries=0)(execute)
+    # A fresh worker process for every run (max_calls=1): PyBullet keeps the memory of every visual
+    # shape it made until its process ends (the camera's tissue meshes, ~2 GB a camera run), so
+    # runs that shared a worker would pile it up until Ray's memory monitor killed one.
+    remote = ray.remote(num_cpus=session.options.cpus_per_run, max_retries=0, max_calls=1)(execute)
     slots = session.slots()
     if any(plan.runner == "graph" for plan in plans):
         slots = min(slots, len(GRAPH_DOMAINS))

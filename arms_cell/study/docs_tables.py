@@ -19,8 +19,9 @@ Every figure in docs/ comes from a file under docs/ and is written between a pai
   how; docs/data/benchmarks.yaml: the other benchmarks' figures as measured, each with its date
   and the command that measures it.
 - docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
-- a study's output folder (docs/data/study_small, docs/study_example): its results.csv and
-  plan.json, checked against what its SPEC plans today.
+- a study's output folder (docs/data/study_small, docs/data/study_correction,
+  docs/data/study_variations, docs/study_example): its results.csv and plan.json (and for the
+  variations its runs' summaries), checked against what its SPEC plans today.
 - a scorecard's output folder (docs/data/scorecard/<name>): its runs' summaries, re-planned from
   its score.json against config/scorecard.yaml.
 - arms_cell/interfaces/roles.py: the roles of the graph (docs/roles.md), each topic's QoS as
@@ -86,16 +87,6 @@ RUNS: dict[str, DocRun] = {r.name: r for r in [
     DocRun("exp1", 1), DocRun("exp2", 2),
     DocRun("exp1_free_b", 1, (FREE_B,), "`tissue.restraint.stiffness=0` (B free)"),
     DocRun("exp2_free_b", 2, (FREE_B,), "`tissue.restraint.stiffness=0` (B free)"),
-    DocRun("exp2_soft", 2, ("tissue.material.young_modulus=25000",), "`tissue.material.young_modulus=25000` (E ×0.5)"),
-    DocRun("exp1_soft", 1, ("tissue.material.young_modulus=25000",), "`tissue.material.young_modulus=25000` (E ×0.5)"),
-    DocRun("exp2_stiff", 2, ("tissue.material.young_modulus=100000",), "`tissue.material.young_modulus=100000` (E ×2)"),
-    DocRun("exp1_stiff", 1, ("tissue.material.young_modulus=100000",), "`tissue.material.young_modulus=100000` (E ×2)"),
-    DocRun("exp2_pull60", 2, ("pulling_controller.desired_force=60",)),
-    DocRun("exp2_pull140", 2, ("pulling_controller.desired_force=140",)),
-    DocRun("exp2_seed3", 2, ("camera.seed=3",)),
-    DocRun("exp2_curved", 2, ("tissue.geometry.surface_curvature=1.2",),
-           "`tissue.geometry.surface_curvature=1.2` (17 links a level)"),
-    DocRun("exp2_stride2", 2, ("tissue.aponeurosis.stride_x=2",), "`tissue.aponeurosis.stride_x=2` (8 links a level)"),
     DocRun("exp2_fit_all", 2, ("supervisor.fit_level_band=0",), "`supervisor.fit_level_band=0` (fit to every point)"),
     DocRun("exp1_fit_all", 1, ("supervisor.fit_level_band=0",), "`supervisor.fit_level_band=0` (fit to every point)"),
     DocRun("exp2_retreat_high", 2, ("supervisor.retreat_clearance=0.03",),
@@ -223,14 +214,12 @@ def results_defaults(root: Path) -> str:
     return "\n\n".join([passages, whole, sentence, _source_note(root, ["exp1", "exp2"])])
 
 
-#: The variations table's rows, in order.
-VARIATIONS = ["exp2", "exp1", "exp2_soft", "exp1_soft", "exp2_stiff", "exp1_stiff", "exp2_pull60", "exp2_pull140",
-              "exp2_seed3", "exp2_curved", "exp2_stride2", "exp2_free_b", "exp1_free_b", "exp2_fit_all",
-              "exp1_fit_all", "exp2_retreat_high"]
+#: The other changes' rows, in order (the scorecard's cells are the variations study's, below).
+VARIATIONS = ["exp2_free_b", "exp1_free_b", "exp2_fit_all", "exp1_fit_all", "exp2_retreat_high"]
 
 
 def results_variations(root: Path) -> str:
-    """The same claims under other parameters, nothing retuned: one row per run of :data:`VARIATIONS`."""
+    """Changes of the model and the supervisor, nothing retuned: one row per run of :data:`VARIATIONS`."""
     rows = []
     for name in VARIATIONS:
         s, _ = load_run(root, name)
@@ -450,6 +439,66 @@ def study_table(folder: Path, spec_path: Path) -> Callable[[Path], str]:
     return block
 
 
+# --- the variations -------------------------------------------------------------------------------
+
+#: The study of the claims' variations: the scorecard's cells in both experiments and both sources.
+VARIATIONS_STUDY, VARIATIONS_SPEC = DATA / "study_variations", Path("config") / "sweep_variations.yaml"
+#: What the variations tables check: experiment 2's RMS and max error on every passage (m); how
+#: many times experiment 1's RMS must be experiment 2's on every passage is each table's own.
+CLAIM_RMS, CLAIM_MAX = 1e-3, 2e-3
+
+
+def _study_summaries(folder: Path) -> dict[tuple[str, str, int], dict]:
+    """The summaries of a study's finished runs by (cell, vision source, experiment)."""
+    summaries = {}
+    for row in _study_rows(folder):
+        path = folder / "runs" / row["key"] / SUMMARY
+        if path.is_file():
+            summaries[(row["cell"], row["vision.source"], int(row["experiment"]))] = json.loads(path.read_text())
+    return summaries
+
+
+def variations_table(source: str, contrast: float) -> Callable[[Path], str]:
+    """Experiment 2 and experiment 1 on each cell of :data:`VARIATIONS_SPEC` with the guide line
+    from ``source``: per passage, experiment 2's RMS and max and experiment 1's RMS, their ratio,
+    damage and pull; then how many cells meet each claim (experiment 1 ``contrast`` times worse)."""
+    def block(root: Path) -> str:
+        from arms_cell.study.spec import load_study
+        cells = load_study(root / VARIATIONS_SPEC).cells
+        summaries = _study_summaries(root / VARIATIONS_STUDY)
+        rows, met = [], {"rms": 0, "max": 0, "damage": 0, "levels": 0, "contrast": 0}
+        for name, values in cells.items():
+            change = ", ".join(f"`{k}={v}`" for k, v in values.items()) or "(the defaults)"
+            two, one = summaries.get((name, source, 2)), summaries.get((name, source, 1))
+            if two is None or one is None:
+                rows.append([f"`{name}`", change, "not run", *["—"] * 7])
+                continue
+            ratios = [p1["tracking_error_rms_m"] / p2["tracking_error_rms_m"]
+                      for p1, p2 in zip(one["passages"], two["passages"])]
+            met["rms"] += all(p["tracking_error_rms_m"] < CLAIM_RMS for p in two["passages"])
+            met["max"] += all(p["tracking_error_max_m"] < CLAIM_MAX for p in two["passages"])
+            met["damage"] += two["muscle_damage"] == 0 and one["muscle_damage"] == 0
+            met["levels"] += all(run["outcome"] == "separated" and len({p["links_cut"] for p in run["passages"]}) == 1
+                                 for run in (two, one))
+            met["contrast"] += min(ratios) >= contrast
+            rows.append([f"`{name}`", change, f"{outcome(two)} / {outcome(one)}", links_per_passage(two),
+                         per_passage(two, "tracking_error_rms_m", 2, MM), per_passage(two, "tracking_error_max_m", 2, MM),
+                         per_passage(one, "tracking_error_rms_m", 2, MM), f"{min(ratios):.1f}–{max(ratios):.1f}",
+                         f"{damage(two)} / {damage(one)}", pull_range(two)])
+        table = _table(["cell", "change (`--set`)", "outcome, exp. 2 / 1", "links cut per passage, exp. 2",
+                        "RMS per passage, exp. 2 (mm)", "max per passage, exp. 2 (mm)", "RMS per passage, exp. 1 (mm)",
+                        "exp. 1 ÷ exp. 2 (RMS)", "muscle damage, exp. 2 / 1", "pull, exp. 2 (N)"], rows)
+        count = len(cells)
+        claims = (f"Of the {count} cells, both experiments separate level by level (the same links in every "
+                  f"passage) in {met['levels']}; experiment 2's RMS is under {CLAIM_RMS * MM:g} mm on every passage "
+                  f"in {met['rms']} and its max under {CLAIM_MAX * MM:g} mm on every passage in {met['max']}; neither "
+                  f"experiment damages a muscle in {met['damage']}; experiment 1's RMS is at least "
+                  f"{contrast:g} times experiment 2's on every passage in {met['contrast']}.")
+        return "\n\n".join([table, claims, f"From `{VARIATIONS_STUDY.as_posix()}` (`vision.source: {source}` rows). "
+                             + _study_state(root, VARIATIONS_STUDY, VARIATIONS_SPEC)])
+    return block
+
+
 # --- the scorecard ------------------------------------------------------------------------------
 
 def scorecard_cells(root: Path) -> str:
@@ -565,6 +614,8 @@ def role_contracts(root: Path) -> str:
 BLOCKS: dict[str, Callable[[Path], str]] = {
     "results-defaults": results_defaults,
     "results-variations": results_variations,
+    "variations-geometric": variations_table("geometric", contrast=1.5),
+    "variations-camera": variations_table("camera", contrast=1.3),
     "camera-results": camera_results,
     "timing-results": timing_results,
     "camera-cost": measured(DATA / "benchmarks.yaml", "camera_cost"),
@@ -578,6 +629,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "fault-matrix": fault_matrix,
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),
     "study-example": study_table(DOCS / "study_example", Path("config") / "sweep_example.yaml"),
+    "study-correction": study_table(DATA / "study_correction", Path("config") / "sweep_correction.yaml"),
     "role-contracts": role_contracts,
     "scorecard-cells": scorecard_cells,
     "scorecard-reference": scorecard_table(DATA / "scorecard" / "reference"),
