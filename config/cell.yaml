@@ -126,6 +126,10 @@
       correction_window: 0.2
       # Delta y is predicted at most this long past the newest image, then held (0: the fit's value at the newest image, no feed-forward), s (number in [0, 1])
       correction_horizon: 0.0
+      # when no line has come for correction_return_time past the horizon (the line lost, as the camera loses it near a passage's end), Delta y is held to the passage's end (hold) or returns to the plan with that time constant (return); auto: return with vision.source camera, else hold (string one of ['auto', 'hold', 'return'])
+      correction_lost: auto
+      # how long Delta y is held past the horizon before it returns, and the time constant of its return (correction_lost return), s (number in [0.001, 10])
+      correction_return_time: 0.05
       # bound on |Delta y|, m (number in [0, 0.5])
       max_correction: 0.05
       # Delta y is measured this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])

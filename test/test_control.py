@@ -12,6 +12,7 @@ import pytest
 from arms_cell.control.brake import brake_torque
 from arms_cell.control.cartesian import HoldTarget, joint_torque
 from arms_cell.config import CellParams
+from arms_cell.config.cell import load_cell_params
 from arms_cell.control.computed_torque import ComputedTorqueController, PredictiveCorrection, ValleyShape, guide_y_at
 from arms_cell.control.impedance import ImpedanceController
 from arms_cell.control.trajectory import PassageTrajectory
@@ -182,6 +183,32 @@ def test_predictor_follows_constant_acceleration_starts_from_the_first_line_and_
     bounded = PredictiveCorrection(window=0.2, horizon=0.05, bound=0.02)
     bounded.measure(0.0, 1.0)
     assert bounded.predict(0.0) == (0.02, 0.0, 0.0)
+
+
+def test_a_lost_line_is_held_or_returns_to_the_plan_after_the_return_time() -> None:
+    """Lines at 30 Hz up to 0.3 s, then none: without a return time Δy is held to the end; with
+    T = 0.05 s it is held for T past the horizon, then falls as exp(−(age − horizon − T) / T)."""
+    held, returning = (PredictiveCorrection(window=0.2, horizon=0.05, bound=0.05, return_time=T) for T in (0.0, 0.05))
+    for j in range(10):
+        for correction in (held, returning):
+            correction.measure(j / 30.0, 0.003)
+    last = 9 / 30.0
+    for age in (0.0, 0.05, 0.1):  # within horizon + T: both held, no feed-forward past the horizon
+        assert held.predict(last + age)[0] == pytest.approx(0.003) == returning.predict(last + age)[0]
+    for age in (0.15, 0.2, 1.0):
+        assert held.predict(last + age) == (pytest.approx(0.003), 0.0, 0.0)
+        expected = 0.003 * math.exp(-(age - 0.1) / 0.05)
+        assert returning.predict(last + age) == (pytest.approx(expected, rel=1e-9), 0.0, 0.0)
+    returning.measure(last + 1.0, 0.002)  # a line again: Δy from it at once
+    assert returning.predict(last + 1.0)[0] == pytest.approx(0.002)
+
+
+def test_the_line_lost_returns_to_the_plan_with_the_camera_only_by_default() -> None:
+    """correction_lost auto: Δy returns with vision.source camera, is held with the geometric line."""
+    assert load_cell_params(assignments=["vision.source=camera"]).correction_returns
+    assert not load_cell_params().correction_returns
+    assert not load_cell_params(assignments=["vision.source=camera", "cutting_controller.correction_lost=hold"]).correction_returns
+    assert load_cell_params(assignments=["cutting_controller.correction_lost=return"]).correction_returns
 
 
 def valley_offset(x: float) -> float:

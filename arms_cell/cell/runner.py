@@ -61,7 +61,8 @@ class InProcessCell:
         self.camera = Camera(params.camera)
         q_cut = np.asarray(params.cutting_arm.initial_posture)
         q_pull = np.asarray(params.pulling_arm.initial_posture)
-        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut)
+        self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut,
+                                      params.correction_returns)
         self.pulling = PullingArmTask(self.scene.models["pulling_arm"], params.pulling_controller, q_pull)
         self.camera_arm = (CameraArmTask(self.scene.models["camera_arm"], params.camera_controller,
                                          np.asarray(params.camera_arm.initial_posture))

@@ -79,7 +79,7 @@ class CellParams(ParamGroup):
         return (x, y, self.tissue.geometry.table_height - sz / 2.0), (sx / 2.0, sy / 2.0, sz / 2.0)
 
     def _camera_choice(self, choice: str, camera_choice: str) -> bool:
-        """Whether a supervisor choice is ``camera_choice``, ``auto`` meaning it with the eye-in-hand camera."""
+        """Whether a choice is ``camera_choice``, ``auto`` meaning it with the eye-in-hand camera."""
         return choice == camera_choice or (choice == "auto" and self.vision.source == "camera")
 
     @property
@@ -91,6 +91,11 @@ class CellParams(ParamGroup):
     def span_widest(self) -> bool:
         """Whether each passage spans the widest extent of the lines so far (supervisor.passage_span)."""
         return self._camera_choice(self.supervisor.passage_span, "widest")
+
+    @property
+    def correction_returns(self) -> bool:
+        """Whether Delta y returns to the plan when the line is lost (cutting_controller.correction_lost)."""
+        return self._camera_choice(self.cutting_controller.correction_lost, "return")
 
     @property
     def experiment(self) -> int:

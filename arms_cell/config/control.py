@@ -50,6 +50,13 @@ class CuttingControllerParams(PoseTaskParams):
                                      "(least-squares quadratic in time), s", 0.0, 10.0)
     correction_horizon: float = param(0.0, "Delta y is predicted at most this long past the newest image, then "
                                       "held (0: the fit's value at the newest image, no feed-forward), s", 0.0, 1.0)
+    correction_lost: str = param("auto", "when no line has come for correction_return_time past the horizon (the "
+                                 "line lost, as the camera loses it near a passage's end), Delta y is held to the "
+                                 "passage's end (hold) or returns to the plan with that time constant (return); "
+                                 "auto: return with vision.source camera, else hold",
+                                 choices=("auto", "hold", "return"))
+    correction_return_time: float = param(0.05, "how long Delta y is held past the horizon before it returns, and "
+                                          "the time constant of its return (correction_lost return), s", 1e-3, 10.0)
     max_correction: float = param(0.05, "bound on |Delta y|, m", 0.0, 0.5)
     correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x (or at the "
                                         "line's last point before there), m", 0.0, 0.2)

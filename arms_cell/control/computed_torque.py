@@ -12,7 +12,8 @@ opening front, while just ahead it is the intact valley (near the passage's end,
 point between the two).
 Each line is carried forward from its image's stamp toward the current time (at most
 ``correction_horizon``), with Delta y's rate and acceleration fed forward
-(:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start.
+(:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start, and
+where the line is lost (``correction_lost``) it is held or returns to the plan.
 With ``correction_shape``, the offset measured ahead is carried back to the knife by the valley's
 shape seen in the earlier lines (:class:`ValleyShape`): the valley's offset from the plan changes
 along x, by as much over the lookahead as the correction itself corrects.
@@ -46,9 +47,11 @@ class PredictiveCorrection:
     as feed-forward. The camera's latency and frame period are thus compensated: a valley
     moving at constant speed (δ linear in t) or constant acceleration is followed with zero
     lag. The prediction reaches at most ``horizon`` (s) past the newest image: where no line
-    covers the knife any more (the passage's end), Δy holds the value it has there and the
-    feed-forward stops, rather than extrapolating the fit. |Δy| ≤ ``bound`` (m); when the bound
-    binds, the feed-forward is dropped.
+    covers the knife any more (the passage's end), Δy holds the value Δy_h it has there and the
+    feed-forward stops, rather than extrapolating the fit. With ``return_time`` T > 0, a line
+    lost for longer (age a = t − t_n > horizon + T) is taken as knowing nothing of the valley
+    any more, and Δy returns to the plan, Δy = Δy_h exp(−(a − horizon − T) / T).
+    |Δy| ≤ ``bound`` (m); when the bound binds, the feed-forward is dropped.
 
     The fit changes only with the measurements: it is made once per line, as
     δ ≈ b0 + b1 u + b2 u² in u = t_j − t_n (t_n the newest stamp), and shifted to the time of
@@ -56,10 +59,11 @@ class PredictiveCorrection:
     c2 = b2 (the same least-squares polynomial, expanded about another time).
     """
 
-    def __init__(self, window: float, horizon: float, bound: float) -> None:
+    def __init__(self, window: float, horizon: float, bound: float, return_time: float = 0.0) -> None:
         self.window = window
         self.horizon = horizon
         self.bound = bound
+        self.return_time = return_time
         self._stamps: list[float] = []
         self._deltas: list[float] = []
         self._fit = (0.0, 0.0, 0.0)  # (b0, b1, b2): m, m/s, m/s²
@@ -93,11 +97,16 @@ class PredictiveCorrection:
         """(Δy, Δẏ, Δÿ) at time ``t`` (s): m, m/s, m/s²; zeros before any measurement."""
         if not self._stamps:
             return 0.0, 0.0, 0.0
-        e = min(t - self.last_stamp, self.horizon)
+        age = t - self.last_stamp
+        e = min(age, self.horizon)
         b0, b1, b2 = self._fit
         delta = b0 + (b1 + b2 * e) * e
-        if e < t - self.last_stamp or abs(delta) > self.bound:
-            return min(max(delta, -self.bound), self.bound), 0.0, 0.0
+        if e < age or abs(delta) > self.bound:
+            held = min(max(delta, -self.bound), self.bound)
+            lost = age - self.horizon - self.return_time
+            if self.return_time > 0.0 and lost > 0.0:
+                return held * np.exp(-lost / self.return_time), 0.0, 0.0
+            return held, 0.0, 0.0
         return delta, b1 + 2.0 * b2 * e, 2.0 * b2
 
 
@@ -195,10 +204,11 @@ class ComputedTorqueController(CartesianComputedTorque):
 
     params: CuttingControllerParams
 
-    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray) -> None:
+    def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray,
+                 returns_when_lost: bool = False) -> None:
         super().__init__(model, params, q_rest)
-        self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon,
-                                               params.max_correction)
+        self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon, params.max_correction,
+                                               params.correction_return_time if returns_when_lost else 0.0)
         self.shape = ValleyShape(params.correction_window)
 
     def reset_correction(self) -> None:
