@@ -94,8 +94,11 @@ RUNS: dict[str, DocRun] = {r.name: r for r in [
     DocRun("exp2_delay0", 2, ("sim.command_delay=0",), "`sim.command_delay=0` (zero-delay co-simulation)"),
     DocRun("exp2_2ms", 2, ("sim.control_period=0.002",)),
     DocRun("exp2_5ms", 2, ("sim.control_period=0.005",)),
+    DocRun("exp2_lost_return", 2, ("cutting_controller.correction_lost=return",),
+           "`cutting_controller.correction_lost=return` (Δy returns to the plan where the line is lost)"),
     DocRun("camera_exp2", 2, ("vision.source=camera",)),
     DocRun("camera_exp1", 1, ("vision.source=camera",)),
+    DocRun("camera_exp2_lost_hold", 2, ("vision.source=camera", "cutting_controller.correction_lost=hold")),
 ]}
 
 
@@ -215,7 +218,7 @@ def results_defaults(root: Path) -> str:
 
 
 #: The other changes' rows, in order (the scorecard's cells are the variations study's, below).
-VARIATIONS = ["exp2_free_b", "exp1_free_b", "exp2_fit_all", "exp1_fit_all", "exp2_retreat_high"]
+VARIATIONS = ["exp2_free_b", "exp1_free_b", "exp2_fit_all", "exp1_fit_all", "exp2_retreat_high", "exp2_lost_return"]
 
 
 def results_variations(root: Path) -> str:
@@ -254,11 +257,12 @@ def timing_results(root: Path) -> str:
 
 
 def camera_results(root: Path) -> str:
-    """The eye-in-hand camera mode against the geometric one, per passage (experiment 2), and
-    experiment 1 in camera mode."""
+    """The eye-in-hand camera mode against the geometric one, per passage (experiment 2), with
+    Δy held where the line is lost, and experiment 1 in camera mode."""
     camera, _ = load_run(root, "camera_exp2")
     geometric, _ = load_run(root, "exp2")
     camera_one, _ = load_run(root, "camera_exp1")
+    camera_held, _ = load_run(root, "camera_exp2_lost_hold")
     lines = {p["passage"]: p for p in camera.get("camera_line_error", {}).get("passages", [])}
     passages = camera["passages"]
     header = ["passage", *[str(p["passage"]) for p in passages]]
@@ -270,6 +274,8 @@ def camera_results(root: Path) -> str:
     rows = [["links cut, camera", *[p["links_cut"] for p in passages]],
             ["knife to true valley, camera: RMS / max (mm)", *rms_max(camera)],
             ["the same, geometric", *rms_max(geometric)[:len(passages)]],
+            ["the same, camera, Δy held where the line is lost (`correction_lost=hold`)",
+             *rms_max(camera_held)[:len(passages)]],
             ["the same, camera, experiment 1", *rms_max(camera_one)[:len(passages)]],
             ["image line vs true top line: per-frame RMS (mean) / max (mm)",
              *[f"{fmt(lines.get(p['passage'], {}).get('rms_mean_m'), 2, MM)} / "
@@ -283,7 +289,8 @@ def camera_results(root: Path) -> str:
                      damage(s), fmt(min((p["face_clearance_min_m"] for p in s["passages"]
                                          if p["face_clearance_min_m"] is not None), default=None), 1, MM),
                      pull_range(s)] for s in (camera, camera_one)])
-    return "\n\n".join([_table(header, rows), whole, _source_note(root, ["camera_exp2", "exp2", "camera_exp1"])])
+    return "\n\n".join([_table(header, rows), whole,
+                        _source_note(root, ["camera_exp2", "exp2", "camera_exp2_lost_hold", "camera_exp1"])])
 
 
 # --- measured figures: benchmarks and timings -------------------------------------------------
