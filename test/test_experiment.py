@@ -96,6 +96,22 @@ def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_
 
 
 @pytest.mark.slow
+def test_with_the_camera_experiment_2_stays_under_a_millimetre_and_clearly_better_than_experiment_1() -> None:
+    """With the guide line from the eye-in-hand camera's images, the correction that returns to
+    the plan where the line is lost keeps experiment 2 under 1 mm RMS on every passage (measured
+    0.41-0.69 mm) and experiment 1 worse on every passage (measured 1.35-1.67 times the RMS)."""
+    camera = ["vision.source=camera"]
+    corrected = InProcessCell(load_cell_params(assignments=camera, experiment=2)).run()
+    baseline = InProcessCell(load_cell_params(assignments=camera, experiment=1)).run()
+    for summary in (corrected, baseline):
+        assert summary["outcome"] == "separated" and summary["muscle_damage"] == 0, summary["outcome"]
+        assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
+    assert all(p["tracking_error_rms_m"] < 1e-3 for p in corrected["passages"]), corrected["passages"]
+    for without, with_correction in zip(baseline["passages"], corrected["passages"]):
+        assert without["tracking_error_rms_m"] > 1.25 * with_correction["tracking_error_rms_m"], (without, with_correction)
+
+
+@pytest.mark.slow
 def test_cut_events_carry_the_passage_that_cut_them(experiment_2_cell) -> None:
     cuts = experiment_2_cell.scene.tissue.cut_events
     records = experiment_2_cell.supervisor.passages
