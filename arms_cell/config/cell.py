@@ -111,7 +111,7 @@ SPECS_BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in CELL_SPECS}
 NODE_GROUPS: dict[str, tuple[str, ...]] = {
     "sim": ("cutting_arm", "pulling_arm", "camera_arm", "run", "sim", "lockstep", "camera", "vision", "tissue"),
     "vision": ("cutting_arm", "camera_arm", "sim", "lockstep", "camera", "vision"),
-    "cutting_controller": ("cutting_arm", "sim", "lockstep", "camera", "cutting_controller"),
+    "cutting_controller": ("cutting_arm", "sim", "lockstep", "camera", "vision", "cutting_controller"),
     "pulling_controller": ("cutting_arm", "pulling_arm", "sim", "lockstep", "pulling_controller"),
     "camera_controller": ("cutting_arm", "camera_arm", "sim", "lockstep", "camera", "vision", "camera_controller"),
     "supervisor": ("cutting_arm", "sim", "lockstep", "camera", "vision", "supervisor"),
