@@ -13,7 +13,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 
-from arms_cell.config.cell import CELL_NODES, NODE_GROUPS, SPECS_BY_NAME, load_cell_params
+from arms_cell.config.cell import CELL_NODES, NODE_GROUPS, SPECS_BY_NAME, cell_params, load_cell_params
 from arms_cell.errors import ArmsCellError
 from arms_cell.interfaces import topics
 from arms_cell.interfaces.roles import GEOMETRIC, ROLES, SIM, SOURCES, Every, Role, role
@@ -41,6 +41,17 @@ def test_every_node_of_the_cell_has_a_role_and_every_role_is_a_node() -> None:
     names = [r.name for r in ROLES]
     assert sorted(names) == sorted(CELL_NODES) == sorted(NODE_GROUPS)
     assert len(set(names)) == len(names)
+
+
+@pytest.mark.parametrize("node, choice", [("cutting_controller", "correction_returns"),
+                                          ("supervisor", "retreat_to_start"), ("supervisor", "span_widest")])
+def test_a_node_declares_the_groups_its_camera_choices_read(node: str, choice: str) -> None:
+    """A choice whose ``auto`` follows vision.source resolves, from the groups the node declares
+    (the others at their defaults), as it does from the whole cell's parameters."""
+    whole = load_cell_params(assignments=["vision.source=camera"])
+    declared = cell_params({name: value for name, value in whole.values().items()
+                            if name.split(".")[0] in NODE_GROUPS[node]})
+    assert getattr(declared, choice) is getattr(whole, choice) is True
 
 
 def test_a_role_is_found_by_its_name_and_an_unknown_one_is_named() -> None:
