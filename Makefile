@@ -99,8 +99,8 @@ docs-scorecard: setup
 	rm -rf docs/data/scorecard/pd_cutting_controller/runs/*/{bag,logs,launcher.log}   # the card needs the summaries only
 
 # The committed studies of docs/studies.md, results.md and camera.md, in process on 2 workers
-# (~40 min in all, most of it the variations' camera runs); rerunning resumes; then `make docs`.
-STUDIES := small correction variations
+# (~30 min in all on 2 cores, most of it the camera runs); rerunning resumes; then `make docs`.
+STUDIES := small correction lost_line variations
 docs-studies: setup
 	source ./env.sh && for study in $(STUDIES); do \
 	    sweep config/sweep_$$study.yaml --out docs/data/study_$$study --workers 2 || exit 1; done
