@@ -14,4 +14,5 @@ timings:
     - [experiment --set vision.source=camera, 78 s to 80 s, 2026-12-24, "two at once on 2 cores"]
     - [make test, 25 min 23 s, 2026-12-24, "clean clone (.ci/run), 1297 tests; 27 min 30 s with the set-up (the message packages 19.9 s of it), pip's cache warm"]
     - [make test, 16 min 31 s, 2026-12-24, "working checkout, quiet machine, 1328 tests"]
+    - [make test, 16 min 43 s, 2026-12-24, "clean clone (.ci/run), 1331 tests, quiet machine; 17 min 45 s with the set-up"]
     - [make test-fast, 1 min 37 s to 2 min 4 s, 2026-12-23, "1048 tests (the unit tier), in the working checkout, two runs"]
