@@ -92,6 +92,8 @@
       min_points: 5
       # x half-width of a column when finding the top of the surface, m (number in [0.0001, 0.1])
       column_half_width: 0.012
+      # x half-length of the straight piece the guide line is through a lone link (or links at one x), m: one link gives the valley's place, not its direction, so the piece is flat in y and short (read 1 cm from the link, it missed the curved valley's offset by its slope there) (number in [0.0001, 0.1])
+      lone_link_half_width: 0.002
       # image width (vision.source camera), pixels (integer in [16, 4096])
       width: 320
       # image height (vision.source camera), pixels (integer in [16, 4096])

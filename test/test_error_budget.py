@@ -1,5 +1,6 @@
 """The error budget (arms_cell.cell.error_budget): the valley's midline, the figures of a term,
-and the split of a real run's error into tracking and set point, sample by sample."""
+and the split of a real run's error into tracking and set point, and of the set point's into the
+correction and the valley's offset from the plan, sample by sample."""
 
 from __future__ import annotations
 
@@ -41,6 +42,10 @@ def test_the_error_is_the_tracking_plus_the_set_points_error(first_cut) -> None:
     assert set(figures) == {1} and terms["error"].samples > 500
     assert terms["tracking"].samples == terms["set_point"].samples == terms["error"].samples
     assert terms["error"].mean == pytest.approx(terms["tracking"].mean + terms["set_point"].mean, abs=1e-12)
+    # the set point misses of the valley's offset from the plan what the correction does not shift it by
+    assert terms["correction"].samples == terms["offset"].samples == terms["error"].samples
+    assert terms["set_point"].mean == pytest.approx(terms["correction"].mean - terms["offset"].mean, abs=1e-12)
+    assert terms["offset"].max_abs > 1e-4  # the valley has moved from the planned line: the split is not trivial
     # the summary's error is the same y difference over √(1 + slope²), on the cut phase's periods
     assert terms["error"].rms == pytest.approx(summary["passages"][0]["tracking_error_rms_m"], rel=0.05)
 

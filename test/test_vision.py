@@ -116,8 +116,10 @@ def test_the_last_links_at_one_height_give_their_curve_as_the_guide_line() -> No
     with pytest.raises(GuideLineUnavailable):
         curve.line_at_depth(0.29, GuideLineSampling())
     assert isinstance(cutting_surface(nodes), CuttingSurface)
-    one = cutting_surface(last[10:11]).top_line(GuideLineSampling(samples=9, column_half_width=0.01))
-    np.testing.assert_allclose(one[[0, -1], 0], last[10, 0] + np.array([-0.01, 0.01]))
+    # a lone link: a short flat piece through it, its half length the lone link's, not a column's
+    one = cutting_surface(last[10:11]).top_line(GuideLineSampling(samples=9, column_half_width=0.01,
+                                                                  lone_link_half_width=0.002))
+    np.testing.assert_allclose(one[[0, -1], 0], last[10, 0] + np.array([-0.002, 0.002]))
     assert np.all(one[:, 1] == last[10, 1]) and np.all(one[:, 2] == 0.27)
     column = nodes[nodes[:, 0] == X_NODES[3]]  # one column of links: the piece through its top
     assert np.all(cutting_surface(column).top_line(GuideLineSampling())[:, 2] == 0.35)
@@ -204,6 +206,7 @@ def test_camera_rate() -> None:
         ("min_points", 2),
         ("min_points", 100),
         ("column_half_width", -0.01),
+        ("lone_link_half_width", 0.0),
     ],
 )
 def test_bad_camera_params_name_the_parameter(key: str, value: object) -> None:

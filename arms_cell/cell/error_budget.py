@@ -7,7 +7,13 @@ point, 0 in experiment 1), the error splits exactly as
     y_k − y_v(x_k) = [y_k − (y^d(x_k) + Δy)]          tracking: the knife against its set point
                    + [y^d(x_k) + Δy − y_v(x_k)]       set point: where the set point is, at x_k
 
-and, with the correction on, the set point's part splits again at the point the correction
+The set point's error is what the correction Δy misses of how far the valley has moved from
+the planned line at the knife since the passage was planned (its *offset*):
+
+    y^d(x_k) + Δy − y_v(x_k) = Δy − [y_v(x_k) − y^d(x_k)]     correction − offset
+
+(in experiment 1, Δy = 0: the set point's error is the offset, the valley's own motion).
+And, with the correction on, the set point's part splits again at the point the correction
 measures, x_a = x_k + L along the travel (L = ``correction_lookahead``):
 
     y^d(x_k) + Δy − y_v(x_k) = [(y_v − y^d)(x_a) − (y_v − y^d)(x_k)]   shape: the valley's offset
@@ -45,7 +51,7 @@ if TYPE_CHECKING:
     from arms_cell.cell.runner import InProcessCell
 
 #: The terms of the budget, in the order the table gives them.
-TERMS = ("error", "tracking", "set_point", "shape", "measurement", "line_bias")
+TERMS = ("error", "tracking", "set_point", "correction", "offset", "shape", "measurement", "line_bias")
 
 
 @dataclass(frozen=True)
@@ -92,6 +98,8 @@ class ErrorBudget:
         terms["error"].append(y_k - valley_k)
         terms["tracking"].append(y_k - set_point)
         terms["set_point"].append(set_point - valley_k)
+        terms["correction"].append(delta)
+        terms["offset"].append(valley_k - motion.planned_y_at(x_k))
         params = cell.params.cutting_controller
         if not params.online_correction:
             return

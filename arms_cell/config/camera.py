@@ -20,6 +20,10 @@ class CameraParams(ParamGroup):
     min_points: int = param(5, "fewer points than this: no guide line (a quadratic needs 3)", 3, 10000)
     column_half_width: float = param(0.012, "x half-width of a column when finding the top of the surface, m",
                                      1e-4, 0.1)
+    lone_link_half_width: float = param(0.002, "x half-length of the straight piece the guide line is through a "
+                                        "lone link (or links at one x), m: one link gives the valley's place, not "
+                                        "its direction, so the piece is flat in y and short (read 1 cm from the link, "
+                                        "it missed the curved valley's offset by its slope there)", 1e-4, 0.1)
     width: int = param(320, "image width (vision.source camera), pixels", 16, 4096)
     height: int = param(240, "image height (vision.source camera), pixels", 16, 4096)
     fov_y: float = param(60.0, "vertical field of view (vision.source camera), deg", 5.0, 150.0)

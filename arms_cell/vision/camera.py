@@ -34,10 +34,11 @@ class Camera:
 
     def __init__(self, params: CameraParams, sampling: GuideLineSampling | None = None) -> None:
         """``sampling`` defaults to the parameters' (``samples``, ``min_points``,
-        ``column_half_width``)."""
+        ``column_half_width``, ``lone_link_half_width``)."""
         self.params = params
         self.sampling = sampling if sampling is not None else GuideLineSampling(
-            samples=params.samples, min_points=params.min_points, column_half_width=params.column_half_width)
+            samples=params.samples, min_points=params.min_points, column_half_width=params.column_half_width,
+            lone_link_half_width=params.lone_link_half_width)
         self._noise = np.random.default_rng(params.seed)
         self._last_frame: int | None = None
         self.pinhole = PinholeCamera.from_params(params)

@@ -58,12 +58,17 @@ class GuideLineSampling:
             ``samples`` when ``spacing`` is unset).
         column_half_width: half width (m) of the x window in which the highest intact node
             gives the top of the surface at a sample; about half the links' x spacing or more.
+        lone_link_half_width: half length in x (m) of the straight piece through a lone link (or
+            links at one x, :class:`CuttingCurve`). One link gives the valley's place, not its
+            direction, so the piece is flat in y; kept short, since a flat piece read a few mm
+            from the link misses a curved valley by its slope times that distance.
     """
 
     samples: int = 50
     spacing: float | None = None
     min_points: int = 5
     column_half_width: float = 0.01
+    lone_link_half_width: float = 0.002
 
     def x_samples(self, x_lo: float, x_hi: float) -> NDArray[np.float64]:
         """Increasing x samples covering [x_lo, x_hi], both ends included (m)."""
@@ -202,7 +207,7 @@ class CuttingCurve:
     """The cutting surface seen as a curve: the nodes (x, y, z) lie on one line in (x, z)
     (e.g. all at one height, or too few for a triangle), so y and z are taken piecewise linear
     in x through them; nodes sharing one x give the straight piece y = y_top, z = z_top over
-    x_top ± column_half_width through the highest of them."""
+    x_top ± lone_link_half_width through the highest of them."""
 
     def __init__(self, nodes: NDArray[np.float64]) -> None:
         """Args: nodes: (N, 3) finite positions (m, world), N ≥ 1."""
@@ -218,7 +223,7 @@ class CuttingCurve:
         nodes = self._nodes
         if np.ptp(nodes[:, 0]) == 0.0:
             top = nodes[np.argmax(nodes[:, 2])]
-            x = sampling.x_samples(top[0] - sampling.column_half_width, top[0] + sampling.column_half_width)
+            x = sampling.x_samples(top[0] - sampling.lone_link_half_width, top[0] + sampling.lone_link_half_width)
             points = np.column_stack([x, np.full_like(x, top[1]), np.full_like(x, top[2])])
         else:
             x = sampling.x_samples(nodes[0, 0], nodes[-1, 0])
