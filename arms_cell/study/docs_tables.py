@@ -632,6 +632,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "ray": measured(DATA / "benchmarks.yaml", "ray"),
     "startup": measured(DATA / "benchmarks.yaml", "startup"),
     "orphaned-cell": measured(DATA / "benchmarks.yaml", "orphaned_cell"),
+    "correction-bound": measured(DATA / "benchmarks.yaml", "correction_bound"),
     "timings": measured(DATA / "timings.yaml"),
     "fault-matrix": fault_matrix,
     "study-small": study_table(DATA / "study_small", Path("config") / "sweep_small.yaml"),

@@ -66,3 +66,13 @@ orphaned_cell:
   columns: [what, figure]
   rows:
     - ["`cell` killed (SIGKILL) mid-run: no process of the cell left after", "1.93–2.64 s (the sim's 0.5 s hold of the arms included; before: 4.81–5.13 s)"]
+
+correction_bound:
+  measured: 2026-12-24
+  command: python benchmarks/correction_bound.py [--set ...]
+  how: "experiment 2 in one process, geometric line; the bound replaces each new line's measurement by the true valley's offset from the plan at the knife, at the lines' own times"
+  columns: [cell, "the cell's correction: RMS per passage (mm)", max per passage (mm), "the true valley at the knife: RMS per passage (mm)", max per passage (mm)]
+  rows:
+    - [the defaults, 0.45/0.45/0.42/0.40/0.60, 1.40/1.47/1.27/1.15/1.52, 0.13/0.12/0.11/0.12/0.31, 1.01/0.89/0.65/0.60/1.07]
+    - ["soft (`tissue.material.young_modulus=25000`)", 0.76/0.84/0.67/0.81/2.13, 2.15/2.26/1.67/1.83/5.44, 0.22/0.27/0.26/0.27/1.02, 1.42/1.61/1.16/1.41/3.91]
+    - ["pull140 (`pulling_controller.desired_force=140`)", 0.67/0.67/0.58/0.64/1.01, 1.87/1.91/1.39/1.49/2.25, 0.18/0.16/0.18/0.19/0.47, 1.30/0.79/0.89/1.05/1.80]

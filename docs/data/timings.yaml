@@ -16,3 +16,6 @@ timings:
     - [make test, 16 min 31 s, 2026-12-24, "working checkout, quiet machine, 1328 tests"]
     - [make test, 16 min 43 s, 2026-12-24, "clean clone (.ci/run), 1331 tests, quiet machine; 17 min 45 s with the set-up"]
     - [make test-fast, 1 min 37 s to 2 min 4 s, 2026-12-23, "1048 tests (the unit tier), in the working checkout, two runs"]
+    - [make docs-data, 4 min 51 s, 2026-12-24, "the 14 in-process runs of docs/data/runs, one at a time, beside light work on the other core"]
+    - [make docs-studies, 33 min 11 s, 2026-12-24, "the six committed studies (124 runs, 37 of them with the camera) on 2 workers"]
+    - [score --runner process (the reference scorecard), 2 min 39 s, 2026-12-24, "12 cells on 2 workers"]
