@@ -30,13 +30,11 @@ def measure_true_valley(cell: InProcessCell) -> None:
     """Make the cutting controller measure the true valley at the knife at each new line."""
     controller = cell.cutting.controller
     corrected = controller.corrected
-    params = controller.params
-    loop_lag = params.kd_position / params.kp_position if params.kp_position > 0.0 else 0.0
 
     def with_true_valley(target: CartesianTarget, state: ArmState, guide_line: np.ndarray | None, stamp: float,
                          planned_y_at: Callable[[float], float], t: float, direction: float = 1.0) -> CartesianTarget:
         if guide_line is not None and stamp > controller.correction.last_stamp:
-            x_knife = float(state.position[0]) + direction * abs(float(target.velocity[0])) * (loop_lag + t - stamp)
+            x_knife = controller.knife_x_following(target, state, t - stamp, direction)
             faces = cell.scene.valley_faces()
             valley = None if faces is None else midline_at(*faces, x_knife)
             if valley is not None:

@@ -216,6 +216,14 @@ class ComputedTorqueController(CartesianComputedTorque):
         self.correction.reset()
         self.shape.reset()
 
+    def knife_x_following(self, target: CartesianTarget, state: ArmState, age: float, direction: float) -> float:
+        """x_k = x + |ẋ^d| (K_d/K_p + age) along the travel (m): where the knife will be when it
+        follows a change of its set point made now from a line ``age`` (s) old; the position loop
+        trails a ramp of its set point by K_d/K_p, the steady lag of (15)."""
+        params = self.params
+        loop_lag = params.kd_position / params.kp_position if params.kp_position > 0.0 else 0.0
+        return float(state.position[0]) + direction * abs(float(target.velocity[0])) * (loop_lag + age)
+
     def corrected(
         self,
         target: CartesianTarget,
@@ -232,9 +240,8 @@ class ComputedTorqueController(CartesianComputedTorque):
         or at the nearest point of its level between the knife and there (the passage's end).
 
         With ``correction_shape`` the measurement is carried to the knife by :class:`ValleyShape`,
-        at the x the knife will have when it follows it: the knife follows a change of its set point
-        with the position loop's lag K_d/K_p (the steady lag of (15) behind a ramp), and the line is
-        t − stamp old, so x_k = x + |ẋ^d| (K_d/K_p + t − stamp) along the travel."""
+        at the x the knife will have when it follows it (:meth:`knife_x_following`, the line being
+        t − stamp old)."""
         if not self.params.online_correction:
             return target
         if guide_line is not None and stamp > self.correction.last_stamp:
@@ -246,9 +253,7 @@ class ComputedTorqueController(CartesianComputedTorque):
                 x_seen, y_guide = seen
                 delta = y_guide - planned_y_at(x_seen)
                 if params.correction_shape:
-                    loop_lag = params.kd_position / params.kp_position if params.kp_position > 0.0 else 0.0
-                    lag = loop_lag + (t - stamp)
-                    x_knife = float(state.position[0]) + direction * abs(float(target.velocity[0])) * lag
+                    x_knife = self.knife_x_following(target, state, t - stamp, direction)
                     shape = self.shape.between(x_knife, x_seen, direction, planned_y_at, lookahead)
                     self.shape.add(stamp, x_seen, level_line)
                     delta += 0.0 if shape is None else shape
