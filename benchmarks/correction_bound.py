@@ -24,6 +24,7 @@ from arms_cell.config.cli import add_parameter_arguments, parameters_of
 from arms_cell.control.cartesian import CartesianTarget
 from arms_cell.model.robot import ArmState
 from arms_cell.sim.valley import midline_at
+from arms_cell.study.tables import MM, per_passage
 
 
 def measure_true_valley(cell: InProcessCell) -> None:
@@ -46,8 +47,7 @@ def measure_true_valley(cell: InProcessCell) -> None:
 
 
 def figures(summary: dict) -> str:
-    rms = "/".join(f"{p['tracking_error_rms_m'] * 1e3:.2f}" for p in summary["passages"])
-    peak = "/".join(f"{p['tracking_error_max_m'] * 1e3:.2f}" for p in summary["passages"])
+    rms, peak = (per_passage(summary, key, scale=MM) for key in ("tracking_error_rms_m", "tracking_error_max_m"))
     return f"{summary['outcome']}, RMS {rms} mm, max {peak} mm, muscle damage {summary['muscle_damage']}"
 
 

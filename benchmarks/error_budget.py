@@ -13,6 +13,7 @@ import argparse
 from arms_cell.cell.error_budget import ErrorBudget, budget_table
 from arms_cell.cell.runner import InProcessCell
 from arms_cell.config.cli import add_parameter_arguments, parameters_of
+from arms_cell.study.tables import MM, per_passage
 
 
 def main() -> None:
@@ -23,7 +24,7 @@ def main() -> None:
     cell = InProcessCell(parameters_of(args, args.experiment, node_name="experiment"))
     budget = cell.observer = ErrorBudget()
     summary = cell.run()
-    rms = "/".join(f"{p['tracking_error_rms_m'] * 1e3:.2f}" for p in summary["passages"])
+    rms = per_passage(summary, "tracking_error_rms_m", scale=MM)
     print(f"experiment {args.experiment} {' '.join(args.assignments)}: {summary['outcome']}, "
           f"summary's RMS per passage {rms} mm, muscle damage {summary['muscle_damage']}")
     print(budget_table(budget.figures()))
