@@ -141,6 +141,7 @@ class Progress:
     held_step: int | None = None  # the step of the state the sim said it holds (run ended, paused, arms held)
     holding: bool = False  # the sim's last word: it holds its state (it is not advancing time)
     sim_heard_at: float | None = None  # monotonic time of the sim's last /sim/status
+    started_at: float | None = None  # monotonic time the nodes were started
     last_print: float = field(default=0.0)
     shown: tuple[str, str] = ("", "")  # the phase and passage of the last line written
     open_line: bool = False  # a line redrawn in place is on the terminal, not yet ended
@@ -402,7 +403,7 @@ class Launcher:
         import rclpy
 
         max_wall = self.args.timeout
-        start = time.monotonic()
+        start = self.progress.started_at = time.monotonic()
         while True:
             rclpy.spin_once(monitor, timeout_sec=0.1)
             self.show_progress(monitor)
@@ -435,9 +436,18 @@ class Launcher:
     def sim_silence(self, params: CellParams) -> str:
         """Why the sim is deemed silent ("" while it is not): it holds no state, yet has said
         nothing for lockstep.timeout (its own wait for a silent node) + SIM_SILENCE_MARGIN +
-        three of its status periods in wall time (sim.marker_period over its real-time factor)."""
+        three of its status periods in wall time (sim.marker_period over its real-time factor);
+        or it has said nothing at all for lockstep.start_timeout (the nodes' bound on their
+        wait for the graph) + lockstep.timeout + SIM_SILENCE_MARGIN since the nodes started."""
         p = self.progress
-        if p.sim_heard_at is None or p.holding:
+        if p.sim_heard_at is None:
+            if p.started_at is None:
+                return ""
+            waited = time.monotonic() - p.started_at
+            limit = params.lockstep.start_timeout + params.lockstep.timeout + SIM_SILENCE_MARGIN
+            return (f"node 'sim' is silent: no {topics.SIM_STATUS.name} in the {waited:.1f} s since the nodes "
+                    f"started" if waited > limit else "")
+        if p.holding:
             return ""
         rtf = float(p.rtf) if p.rtf != "?" else 0.0
         status_wall = params.sim.marker_period / max(rtf, 1e-3)

@@ -87,7 +87,7 @@ def test_a_stopped_node_is_named_and_ends_on_the_stop_without_a_kill(
 
 
 @pytest.mark.parametrize("heard_ago, holding, rtf, silent", [
-    (None, False, "?", False),  # nothing heard yet: the start is not the sim's silence
+    (None, False, "?", False),  # nothing heard yet, the nodes just started: the start is not the sim's silence
     (100.0, True, "0.3", False),  # it holds its state: silence is expected
     (5.0, False, "0.3", False),  # within lockstep.timeout + the margin
     (100.0, False, "0.3", True),
@@ -98,10 +98,23 @@ def test_the_sim_is_named_silent_only_when_it_holds_nothing_and_says_nothing_bey
     launcher = launch.Launcher(argparse.Namespace(out=Path("unused"), domain=None))
     launcher.progress.sim_heard_at = None if heard_ago is None else launch.time.monotonic() - heard_ago
     launcher.progress.holding, launcher.progress.rtf = holding, rtf
+    launcher.progress.started_at = launch.time.monotonic() - 1.0
     said = launcher.sim_silence(CellParams())
     assert bool(said) is silent, said
     if silent:
         assert said.startswith("node 'sim' is silent: no /sim/status for 100.")
+
+
+@pytest.mark.parametrize(("started_ago", "silent"), [(None, False), (10.0, False), (134.0, False), (136.0, True)])
+def test_a_sim_never_heard_is_named_silent_beyond_the_start_timeout(started_ago: float | None, silent: bool) -> None:
+    """Never heard since the nodes started: silent only beyond lockstep.start_timeout (120 s,
+    the nodes' own bound on their start) + lockstep.timeout (10 s) + the margin (5 s)."""
+    launcher = launch.Launcher(argparse.Namespace(out=Path("unused"), domain=None))
+    launcher.progress.started_at = None if started_ago is None else launch.time.monotonic() - started_ago
+    said = launcher.sim_silence(CellParams())
+    assert bool(said) is silent, said
+    if silent:
+        assert said.startswith("node 'sim' is silent: no /sim/status in the 136.")
 
 
 @pytest.mark.integration

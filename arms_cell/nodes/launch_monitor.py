@@ -10,12 +10,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
 from arms_cell.interfaces import topics
+from arms_cell.nodes.lifeline import LAUNCHER_NODE
 from arms_cell.nodes.qos import qos_of
 
 
 class Monitor(Node):
     def __init__(self, progress: Any) -> None:
-        super().__init__("cell_launcher")
+        super().__init__(LAUNCHER_NODE)
         self.progress = progress
         self.create_subscription(DiagnosticArray, topics.SUPERVISOR_STATE.name, self.on_supervisor,
                                  qos_of(topics.SUPERVISOR_STATE.name))

@@ -20,6 +20,8 @@ import time
 from collections.abc import Callable
 
 LAUNCHER_PID_ENV = "ARMS_CELL_LAUNCHER_PID"
+#: The launcher's own ROS node (arms_cell.nodes.launch_monitor), which hears the sim's status.
+LAUNCHER_NODE = "cell_launcher"
 #: The signals that stop a node (and the launcher) cleanly.
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM, signal.SIGHUP})
 POLL_S = 0.5  # where pidfds do not exist: how often the launcher is looked for

@@ -37,6 +37,7 @@ from arms_cell.interfaces import topics
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
+from arms_cell.nodes.lifeline import LAUNCHER_NODE, launcher_pid
 from arms_cell.nodes.parameters import declare_cell_parameters
 from arms_cell.nodes.publications import SimPublications, sim_status, wire
 from arms_cell.nodes.qos import RECORDER_SLACK, qos_of
@@ -118,9 +119,20 @@ class SimNode(DrainingNode):
         return self.recorder_input is not None and self.scene.step_index - self.recorded_through > RECORDER_SLACK
 
     def graph_missing(self) -> str:
-        """What :meth:`DrainingNode.graph_missing` says, and whether the recorder hears every node."""
+        """What :meth:`DrainingNode.graph_missing` says, whether the recorder hears every node,
+        and (started by the launcher) whether the launcher's subscription to /sim/status is
+        known, so matched: the run's end is said once, volatile, and a launcher that matched
+        later would wait for it for good (a short run on a loaded machine can end within the
+        second a late discovery takes)."""
         missing = super().graph_missing()
-        return missing or ("" if self.recorder_hears else f"the recorder's word on {topics.RECORDER_HEARS}")
+        if missing:
+            return missing
+        if not self.recorder_hears:
+            return f"the recorder's word on {topics.RECORDER_HEARS}"
+        status_readers = {info.node_name for info in self.get_subscriptions_info_by_topic(topics.SIM_STATUS.name)}
+        if launcher_pid() is not None and LAUNCHER_NODE not in status_readers:
+            return f"the launcher's node '{LAUNCHER_NODE}' on {topics.SIM_STATUS.name}"
+        return ""
 
     def start(self) -> None:
         """Once every wanted node is up and every subscriber of each topic this node publishes
