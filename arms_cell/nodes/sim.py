@@ -129,10 +129,10 @@ class SimNode(DrainingNode):
             return missing
         if not self.recorder_hears:
             return f"the recorder's word on {topics.RECORDER_HEARS}"
+        if launcher_pid() is None:
+            return ""
         status_readers = {info.node_name for info in self.get_subscriptions_info_by_topic(topics.SIM_STATUS.name)}
-        if launcher_pid() is not None and LAUNCHER_NODE not in status_readers:
-            return f"the launcher's node '{LAUNCHER_NODE}' on {topics.SIM_STATUS.name}"
-        return ""
+        return "" if LAUNCHER_NODE in status_readers else f"the launcher's node '{LAUNCHER_NODE}' on {topics.SIM_STATUS.name}"
 
     def start(self) -> None:
         """Once every wanted node is up and every subscriber of each topic this node publishes
