@@ -92,6 +92,8 @@ DISCOVERY_WAIT = 1.0
 #: s the sim may be silent (no /sim/status though it holds no state) beyond lockstep.timeout
 #: (what it waits for a silent node) and three of its status periods, before it is named silent
 SIM_SILENCE_MARGIN = 5.0
+#: s without a message from the sim after which its last word is taken as heard
+LAST_WORD_WAIT = 0.2
 #: The progress line: redrawn in place every TTY_PERIOD s on a terminal; elsewhere (a log, a
 #: pipe) written as a whole line when the phase or passage changes, and every LOG_PERIOD s.
 TTY_PERIOD, LOG_PERIOD = 0.5, 10.0
@@ -400,12 +402,10 @@ class Launcher:
 
     def watch(self, monitor, params: CellParams) -> RunEnd:
         """Show progress until the run ends; every node is stopped when this returns."""
-        import rclpy
-
         max_wall = self.args.timeout
         start = self.progress.started_at = time.monotonic()
         while True:
-            rclpy.spin_once(monitor, timeout_sec=0.1)
+            monitor.hear(0.1)
             self.show_progress(monitor)
             dead = self.dead()
             fault = (f"node '{dead.name}' ended with exit code {dead.process.returncode}" if dead is not None
@@ -463,15 +463,14 @@ class Launcher:
         time starts it ends at once), heard until it has exited, at most STOP_TIMEOUT. Then the
         recorder is stopped: on SIGINT it records until the bag holds the sim's final period
         (arms_cell.nodes.recorder) and closes the bag."""
-        import rclpy
-
         sim = next((n for n in self.processes if n.name == "sim"), None)
         if hold and sim is not None and sim.process.poll() is None:
             interrupt(sim)
             deadline = time.monotonic() + STOP_TIMEOUT
             while sim.process.poll() is None and time.monotonic() < deadline:
-                rclpy.spin_once(monitor, timeout_sec=0.1)
-        rclpy.spin_once(monitor, timeout_sec=0.0)
+                monitor.hear(0.1)
+        while monitor.hear(LAST_WORD_WAIT):  # what the sim said last may still be on its way
+            pass
         if sim is not None and sim.process.poll() == ExitCode.NODE_FAILED:
             said = [line for line in sim.tail(40).splitlines() if "silent" in line or "held" in line]
             print("cell: the sim stopped the arms safely:\n" + "\n".join(said), file=sys.stderr)

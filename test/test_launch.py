@@ -15,6 +15,7 @@ import pytest
 from arms_cell import launch
 from arms_cell.config import CellParams
 from arms_cell.exit_codes import ExitCode
+from arms_cell.interfaces import topics
 from waiting import wait_until
 
 
@@ -131,3 +132,35 @@ def test_a_failed_run_exits_1_with_its_reason(tmp_path: Path) -> None:
     assert "no guide line" in summary["failure"]
     assert summary["params_set"] == ["supervisor.acquire_timeout=0.01"]
     assert summary["sim_time_s"] < CellParams().run.max_sim_time
+
+
+def test_the_launcher_hears_every_status_that_has_come_at_once() -> None:
+    """The sim's last words (the hold of the arms, then its exit) may all be queued when the
+    launcher looks: one look takes them all, so it learns the step the sim held."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from arms_cell.nodes import convert
+    from arms_cell.nodes.launch_monitor import Monitor
+    from arms_cell.nodes.qos import qos_of
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=61)  # a domain of its own: these two nodes alone
+    try:
+        launcher = launch.Launcher(argparse.Namespace(out=Path("unused"), domain=None))
+        monitor = Monitor(launcher.progress, context=context)
+        sim = rclpy.create_node("sim", context=context)
+        status = sim.create_publisher(DiagnosticArray, topics.SIM_STATUS.name, qos_of(topics.SIM_STATUS.name))
+        wait_until(lambda: status.get_subscription_count() == 1, 10.0, "the launcher's subscription")
+        words = [*(("running", step) for step in range(4)), (topics.ARMS_HELD, 4)]
+        for message, step in words:
+            status.publish(convert.diagnostic_array(convert.stamp_of_step(step, 1e-3), [
+                convert.diagnostic_status("arms_cell/sim", message, {"step": step})]))
+        assert status.wait_for_all_acked(rclpy.duration.Duration(seconds=10.0))
+        assert monitor.hear(0.0) == len(words)
+        assert launcher.progress.holding and launcher.progress.held_step == 4
+        assert monitor.hear(0.0) == 0
+        sim.destroy_node()
+        monitor.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

@@ -21,7 +21,7 @@ from arms_cell_interfaces.msg import SupervisorDecision
 from rclpy.callback_groups import CallbackGroup
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, TimeoutException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -35,6 +35,7 @@ from arms_cell.errors import ArmsCellError
 from arms_cell.exit_codes import ExitCode
 from arms_cell.interfaces.topics import CLOCK, SEGMENT, Topic
 from arms_cell.model.arms import load_arm
+from arms_cell.nodes.callbacks import run_ready_callbacks
 from arms_cell.nodes.lifeline import STOP_SIGNALS, accept_stop_signals, watch_launcher
 from arms_cell.nodes.qos import qos_of
 from arms_cell.supervisor.segment_codec import TickDecoder, initial_tick, values_of_message
@@ -254,13 +255,7 @@ class LeanLoop:
 
     def serve(self) -> None:
         """Run every callback of the node's other entities that is ready now."""
-        while True:
-            try:
-                handler, _, _ = self.executor.wait_for_ready_callbacks(timeout_sec=0.0)
-            except TimeoutException:
-                return
-            handler()
-            handler.result()  # raises the callback's exception, if any
+        run_ready_callbacks(self.executor)
 
     def spin(self, process: Callable[[], None], stop: Callable[[], bool] = lambda: False,
              awaited: Callable[[], list[Subscription] | None] = lambda: None) -> None:

@@ -7,20 +7,33 @@ from collections.abc import Iterable
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from arms_cell.interfaces import topics
+from arms_cell.nodes.callbacks import run_ready_callbacks
 from arms_cell.nodes.lifeline import LAUNCHER_NODE
 from arms_cell.nodes.qos import qos_of
 
 
 class Monitor(Node):
-    def __init__(self, progress: Any) -> None:
-        super().__init__(LAUNCHER_NODE)
+    def __init__(self, progress: Any, context: Context | None = None) -> None:
+        super().__init__(LAUNCHER_NODE, context=context)
         self.progress = progress
         self.create_subscription(DiagnosticArray, topics.SUPERVISOR_STATE.name, self.on_supervisor,
                                  qos_of(topics.SUPERVISOR_STATE.name))
         self.create_subscription(DiagnosticArray, topics.SIM_STATUS.name, self.on_sim, qos_of(topics.SIM_STATUS.name))
+        self._hearing = SingleThreadedExecutor(context=self.context)  # held here: a node holds its executor weakly
+        self._hearing.add_node(self)
+
+    def hear(self, first_wait: float) -> int:
+        """Take every message that has come, waiting up to ``first_wait`` s for the first; how many."""
+        return run_ready_callbacks(self._hearing, first_wait)
+
+    def destroy_node(self) -> None:
+        self._hearing.remove_node(self)
+        super().destroy_node()
 
     @staticmethod
     def _values(msg: DiagnosticArray) -> dict[str, str]:
