@@ -16,6 +16,7 @@ import rclpy
 
 from arms_cell.exit_codes import ExitCode
 from arms_cell.launch import Launcher, NodeProcess
+from arms_cell.nodes.lifeline import LAUNCHER_NODE
 from test_report import write_bag  # a synthetic run whose report draws scene pictures (PyBullet)
 
 #: The checkout's commands, as the other tests run them (``cell`` only for its --help: no graph here).
@@ -119,7 +120,7 @@ def test_the_cell_progress_is_whole_lines_off_a_terminal(tmp_path: Path,
     assert not launcher.tty  # captured: not a terminal
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=60)  # a domain of its own: the launcher's node alone
-    monitor = rclpy.create_node("cell_launcher", context=context)
+    monitor = rclpy.create_node(LAUNCHER_NODE, context=context)
     vision = subprocess.Popen(["sleep", "30"])  # a node process started, not yet seen in the graph
     try:
         with open(tmp_path / "vision.log", "w") as log:

@@ -132,7 +132,9 @@ class SimNode(DrainingNode):
         if launcher_pid() is None:
             return ""
         status_readers = {info.node_name for info in self.get_subscriptions_info_by_topic(topics.SIM_STATUS.name)}
-        return "" if LAUNCHER_NODE in status_readers else f"the launcher's node '{LAUNCHER_NODE}' on {topics.SIM_STATUS.name}"
+        if LAUNCHER_NODE in status_readers:
+            return ""
+        return f"the launcher's node '{LAUNCHER_NODE}' on {topics.SIM_STATUS.name}"
 
     def start(self) -> None:
         """Once every wanted node is up and every subscriber of each topic this node publishes
