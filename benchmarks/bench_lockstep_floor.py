@@ -38,6 +38,7 @@ from std_msgs.msg import Float64MultiArray
 
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.arrays import LINK_NODE_FIELDS
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, LeanLoop, message_class, ros_initialised
@@ -50,7 +51,7 @@ ZEROS = [0.0] * 7
 GROUND_TRUTH_LENGTH = 24  # about the cell's /sim/ground_truth
 TICK_LENGTH = 30  # about the cell's /supervisor/segment
 FRAME_EVERY = 33  # periods between camera frames (30 Hz)
-LINK_NODES = np.zeros((160, 3))  # the nodes of 80 intact links
+LINK_NODES = np.column_stack([np.zeros((160, 3)), np.ones(160)])  # the nodes of 80 intact links (x, y, z, intact)
 RECORDED_TOPICS = (topics.CUTTING_JOINTS, topics.PULLING_JOINTS, topics.WRENCH, topics.GROUND_TRUTH,
                    topics.SEGMENT, topics.CUTTING_COMMAND, topics.PULLING_COMMAND, topics.LINK_NODES)
 #: The lockstep graphs timed: what each is, and the roles started besides the sim.
@@ -134,7 +135,7 @@ class Sim(Role):
         wrench.publish(WrenchStamped(header=convert.header(stamp)))
         truth.publish(Float64MultiArray(data=[float(self.k)] + [0.0] * (GROUND_TRUTH_LENGTH - 1)))
         if self.k % FRAME_EVERY == 0:
-            self.nodes_pub.publish(convert.point_cloud(stamp, LINK_NODES))
+            self.nodes_pub.publish(convert.point_cloud(stamp, LINK_NODES, LINK_NODE_FIELDS))
 
     def wait_for_readers(self) -> None:
         while sum(pub.get_subscription_count() for pub in self.state_pubs) < self.readers:

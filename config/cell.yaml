@@ -94,6 +94,8 @@
       column_half_width: 0.012
       # x half-length of the straight piece the guide line is through a lone link (or links at one x), m: one link gives the valley's place, not its direction, so the piece is flat in y and short (read 1 cm from the link, it missed the curved valley's offset by its slope there) (number in [0.0001, 0.1])
       lone_link_half_width: 0.002
+      # while a passage is cut, the geometric line is the midpoints of the links, intact or cut, within this height of its depth (the level cut, on both sides of the cutting front), m (number in [0.0001, 0.1])
+      cut_level_band: 0.005
       # image width (vision.source camera), pixels (integer in [16, 4096])
       width: 320
       # image height (vision.source camera), pixels (integer in [16, 4096])
@@ -134,7 +136,7 @@
       correction_return_time: 0.05
       # bound on |Delta y|, m (number in [0, 0.5])
       max_correction: 0.05
-      # Delta y is measured this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])
+      # Delta y is measured at the knife where the line's level spans this far behind it to it (the geometric line of the level cut), else this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])
       correction_lookahead: 0.02
       # Delta y adds the valley's shape between the measured point and the knife, from the lines of the last correction_window in which the knife's x was still ahead of the measured point (false: the offset measured ahead is applied as it is at the knife) (bool)
       correction_shape: true

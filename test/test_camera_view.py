@@ -180,7 +180,7 @@ def test_the_line_seen_in_the_images_is_the_true_top_line(camera_scene, images) 
     camera = Camera(params.camera)
     tool = scene.reading("camera_arm")
     seen = camera.capture_image(scene.time, rgb, depth, tool.tool_rotation, tool.tool_position, None)
-    truth = camera.true_line(scene.tissue.intact_link_nodes(), None)
+    truth = camera.true_line(scene.tissue.link_node_cloud(), None)
     assert seen is not None and truth is not None
     errors = lateral_errors(seen, truth)
     rms, worst = float(np.sqrt(np.mean(errors**2))), float(errors.max())
@@ -199,7 +199,7 @@ def test_depth_at_the_visible_links_is_their_distance_along_the_optical_axis(cam
     _, depth = images
     tool = scene.reading("camera_arm")
     pinhole = PinholeCamera.from_params(params.camera)
-    mids = link_midpoints(scene.tissue.intact_link_nodes())
+    mids = link_midpoints(scene.tissue.link_node_cloud()[:, :3])  # every link intact
     uv, z = pinhole.project(mids, tool.tool_rotation, tool.tool_position)
     pixels = np.round(uv).astype(int)
     h, w = depth.shape
@@ -232,7 +232,7 @@ def test_the_cutting_arm_hides_the_line_it_is_over_and_no_more(camera_scene) -> 
     camera = Camera(params.camera)
     tool = scene.reading("camera_arm")
     seen = camera.capture_image(scene.time, rgb, depth, tool.tool_rotation, tool.tool_position, None)
-    truth = camera.true_line(scene.tissue.intact_link_nodes(), None)
+    truth = camera.true_line(scene.tissue.link_node_cloud(), None)
     assert seen is not None
     assert seen[:, 0].min() > knife[0]  # measured 0.429 m: nothing claimed under the arm
     assert seen[:, 0].max() > 0.54  # the rest, to the meat's end (measured 0.550 m)

@@ -285,3 +285,25 @@ def test_when_the_pull_ends_the_pulling_arm_holds_where_it_is(cell_params) -> No
     assert held[1] - start[1] == pytest.approx(0.05, abs=3e-3)
     np.testing.assert_allclose(model.tool_pose(q)[1], held, atol=5e-3)
     assert task.travel(held) == pytest.approx(held[1] - start[1])
+
+
+@pytest.mark.parametrize("reads_at_knife, offset", [(True, 0.001), (False, 0.003)])
+def test_the_correction_reads_the_line_at_the_knife_or_ahead_of_it(cell_params, reads_at_knife: bool,
+                                                                   offset: float) -> None:
+    """The geometric line of the level cut is read at the knife; the camera's, which ends at the
+    cutting front, correction_lookahead (2 cm) ahead: on a valley offset from the plan by 1 mm up
+    to 1 cm past the knife and 3 mm beyond, Δy is the one or the other."""
+    model = load_arm(cell_params.cutting_arm)
+    q = np.array(cell_params.cutting_arm.initial_posture)
+    rotation, knife = model.tool_pose(q)
+    xs = np.linspace(knife[0] - 0.1, knife[0] + 0.1, 201)
+    line = np.column_stack([xs, 0.2 + np.where(xs < knife[0] + 0.01, 0.001, 0.003), np.full_like(xs, knife[2])])
+    controller = ComputedTorqueController(model, cell_params.cutting_controller, q, reads_at_knife=reads_at_knife)
+    target = controller.corrected(HoldTarget(knife, rotation), model.state(q, np.zeros(7)), line, 0.0,
+                                  lambda x: 0.2, 0.0)
+    assert target.position[1] - knife[1] == pytest.approx(offset, abs=1e-12)
+
+
+def test_the_geometric_line_is_read_at_the_knife_and_the_cameras_ahead() -> None:
+    assert load_cell_params().correction_at_knife
+    assert not load_cell_params(assignments=["vision.source=camera"]).correction_at_knife

@@ -281,3 +281,37 @@ def test_cell_params_retreat_to_start(retreat: str, source: str, expected: bool)
 def test_cell_params_retreat_defaults_to_auto() -> None:
     assert CellParams().supervisor.retreat == "auto"
     assert CellParams().retreat_to_start is (CellParams().vision.source == "camera")
+
+
+def test_a_deeper_passage_retreats_along_the_surfaces_lean_to_the_first_passages_curve() -> None:
+    """The valley leans (its y grows by 1 mm per cm up, as the default surface does): each retreat
+    rises from its cut's end to the first passage's curve at that x, not straight up through the
+    face leaning over the knife."""
+    supervisor = make()
+    lean = 0.1  # dy/dz of the cutting surface
+
+    def line_at(depth: float) -> np.ndarray:
+        leaning = LINE.copy()
+        leaning[:, 1] += lean * (depth - supervisor.depth_of(1))
+        leaning[:, 2] = depth
+        return leaning
+
+    intact, t, segments = 10, 0.0, [supervisor.segment]
+    while t < 120.0 and not supervisor.finished:
+        phase = supervisor.phase
+        line = line_at(supervisor.depth_of(max(supervisor.passage_index, 1) + (phase is Phase.ACQUIRE)))
+        new = supervisor.update(t, supervisor.target(t).position, intact, line, t)
+        if new is Phase.CUT and phase is not Phase.CUT:
+            intact -= [4, 3, 3][supervisor.passage_index - 1]
+        if supervisor.segment is not segments[-1]:
+            segments.append(supervisor.segment)
+        t += DT
+    assert supervisor.phase is Phase.DONE and len(supervisor.passages) == 3
+    first = supervisor.passages[0].coeffs
+    for record, cut, (up,) in zip(supervisor.passages, [s for s in segments if s.phase is Phase.CUT],
+                                  retreats(segments)):
+        end = cut.motion.end
+        y_top = float(np.polynomial.polynomial.polyval(end[0], first))
+        np.testing.assert_allclose(up.motion.p1, [end[0], y_top, supervisor.params.retreat_height], atol=1e-12)
+        # the cut's end is lower on the lean by the depth below the first passage
+        assert y_top - end[1] == pytest.approx(lean * (supervisor.depth_of(1) - record.depth), abs=1e-9)

@@ -407,12 +407,16 @@ def test_read_outs_at_rest() -> None:
     assert ends.shape == (tissue.n_links, 2, 3)
     assert np.allclose(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1), p.geometry.gap)
     assert np.allclose(ends.mean(axis=1)[:, 1], p.geometry.surface_y_at(ends[:, 0, 0], ends[:, 0, 2]))
-    assert tissue.intact_link_nodes().shape == (2 * tissue.n_links, 3)
+    cloud = tissue.link_node_cloud()
+    assert cloud.shape == (2 * tissue.n_links, 4) and np.all(cloud[:, 3] == 1.0)
+    np.testing.assert_array_equal(cloud[:, :3], ends.reshape(-1, 3))
     assert np.allclose(tissue.attachment_position(), p.attachment.point)
     assert tissue.fixed.sum() == 16 * 5 and np.all(tissue.positions[tissue.fixed, 1] == p.geometry.outer_y_a)
     assert tissue.masses.sum() == pytest.approx(p.material.density * 0.3 * 0.08 * (0.2 - p.geometry.gap), rel=0.01)
     tissue.cut([0.41, p.geometry.surface_y_at(0.41, 0.35), 0.3495])  # a column of links
-    assert tissue.intact_link_nodes().shape == (2 * tissue.n_intact, 3) and tissue.n_intact < tissue.n_links
+    intact = tissue.link_node_cloud()[:, 3]
+    assert 0 < tissue.n_intact < tissue.n_links and intact.sum() == 2 * tissue.n_intact
+    np.testing.assert_array_equal(intact.reshape(-1, 2), np.repeat(tissue.intact[:, None], 2, axis=1))
     tissue.step(DT)
     tissue.reset()
     assert tissue.n_intact == tissue.n_links and tissue.time == 0.0 and not tissue.cut_events

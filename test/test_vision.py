@@ -9,7 +9,8 @@ from scipy.spatial import Delaunay
 from arms_cell.errors import ConfigError
 from arms_cell.config.camera import CameraParams
 from arms_cell.vision.camera import Camera
-from arms_cell.vision.guide_line import CuttingCurve, CuttingSurface, GuideLineSampling, GuideLineUnavailable, cutting_surface
+from arms_cell.vision.guide_line import (CuttingCurve, CuttingSurface, GuideLineSampling, GuideLineUnavailable, cutting_surface,
+                                         intact_nodes, level_line)
 
 GRID_STEP = 0.01  # m, spacing of the synthetic link nodes in x and z
 X_NODES = np.linspace(0.25, 0.55, 31)
@@ -215,3 +216,38 @@ def test_bad_camera_params_name_the_parameter(key: str, value: object) -> None:
     assert error.value.name == f"camera.{key}"
     assert error.value.value is value
     assert error.value.source == "config/vision.yaml"
+
+
+def link_cloud(cut: np.ndarray) -> np.ndarray:
+    """(2L, 4) x, y, z, intact of links at the grid nodes, each as two nodes 2 mm either side of
+    the surface in y (``cut``: (L,) bool, the links cut)."""
+    mids = grid_nodes()
+    pairs = np.stack([mids - [0.0, 0.002, 0.0], mids + [0.0, 0.002, 0.0]], axis=1).reshape(-1, 3)
+    return np.column_stack([pairs, np.repeat((~cut).astype(float), 2)])
+
+
+def test_during_a_cut_the_line_is_the_levels_links_on_both_sides_of_the_front() -> None:
+    mids = grid_nodes()
+    front = 0.40  # the level z = 0.31 is cut up to here; the levels above it are cut everywhere
+    cut = (mids[:, 2] > 0.315) | ((np.abs(mids[:, 2] - 0.31) < 1e-9) & (mids[:, 0] < front))
+    camera = Camera(CameraParams(noise_sigma=0.0))
+    line = camera.capture_links(0.0, link_cloud(cut), ceiling=0.31, cut_depth=0.31)
+    level = mids[np.abs(mids[:, 2] - 0.31) < 1e-9]
+    np.testing.assert_allclose(line, level[np.argsort(level[:, 0])], atol=1e-15)  # cut and intact alike
+    assert line[0, 0] < front < line[-1, 0]
+    # outside the cut, the top of the intact links: behind the front that is the level below
+    top = camera.capture_links(0.0, link_cloud(cut), ceiling=0.31)
+    behind = top[top[:, 0] < front - 0.02]  # beyond a column half-width (12 mm) from the front
+    assert behind.size and np.all(behind[:, 2] < 0.31 - 0.005)
+
+
+def test_a_level_with_too_few_links_gives_the_top_line_and_a_bad_cloud_is_named() -> None:
+    cut = np.zeros(len(grid_nodes()), dtype=bool)
+    camera = Camera(CameraParams(noise_sigma=0.0, cut_level_band=1e-4))
+    between_levels = camera.capture_links(0.0, link_cloud(cut), ceiling=0.305, cut_depth=0.305)
+    np.testing.assert_allclose(between_levels[:, 2], 0.305, atol=1e-12)  # the top line, at the ceiling
+    assert len(between_levels) == CameraParams().samples
+    with pytest.raises(GuideLineUnavailable, match=r"\(2L, 4\) x, y, z, intact, got shape \(10, 3\)"):
+        intact_nodes(np.zeros((10, 3)))
+    with pytest.raises(GuideLineUnavailable, match="within 0.001 m of z = 0.305 m"):
+        level_line(grid_nodes(), 0.305, 0.001, 5)

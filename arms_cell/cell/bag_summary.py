@@ -19,7 +19,7 @@ from arms_cell.cell.metrics import CameraLineFigures, RunFigures, RunTotals, Ste
 from arms_cell.cell.timing import SUPERVISOR_DELAY
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
-from arms_cell.interfaces.arrays import points_of_cloud, points_of_path
+from arms_cell.interfaces.arrays import LINK_NODE_FIELDS, points_of_cloud, points_of_path
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.model.arms import load_arm
@@ -102,7 +102,7 @@ def camera_line_figures(bag: Path, params: CellParams, end: int) -> CameraLineFi
         if decision is None:
             continue
         figures.add(decision.passage, points_of_path(lines[step]),
-                    camera.true_line(points_of_cloud(nodes[step]), decision.viewing_depth))
+                    camera.true_line(points_of_cloud(nodes[step], LINK_NODE_FIELDS), decision.viewing_depth))
     return figures
 
 

@@ -62,7 +62,7 @@ class InProcessCell:
         q_cut = np.asarray(params.cutting_arm.initial_posture)
         q_pull = np.asarray(params.pulling_arm.initial_posture)
         self.cutting = CuttingArmTask(self.scene.models["cutting_arm"], params.cutting_controller, q_cut,
-                                      params.correction_returns)
+                                      params.correction_returns, params.correction_at_knife)
         self.pulling = PullingArmTask(self.scene.models["pulling_arm"], params.pulling_controller, q_pull)
         self.camera_arm = (CameraArmTask(self.scene.models["camera_arm"], params.camera_controller,
                                          np.asarray(params.camera_arm.initial_posture))
@@ -122,9 +122,9 @@ class InProcessCell:
         by forward kinematics of the camera arm's joints (what the vision node computes from
         /camera_arm/joint_states), measured against the true top line."""
         scene, ceiling = self.scene, decision.viewing_depth
-        nodes = scene.tissue.intact_link_nodes()
+        nodes = scene.tissue.link_node_cloud()
         if self.camera_arm is None:
-            return Frame(self.camera.capture_links(t, nodes, ceiling))
+            return Frame(self.camera.capture_links(t, nodes, ceiling, decision.cut_depth))
         rgb, depth = scene.render_camera()
         eye = scene.reading(CAMERA_ARM)  # its tool pose is the forward kinematics of its joints
         line = self.camera.capture_image(t, rgb, depth, eye.tool_rotation, eye.tool_position, ceiling)

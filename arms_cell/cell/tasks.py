@@ -39,9 +39,9 @@ class CuttingArmTask:
     """Computed torque on the supervisor's segment, with the online correction while cutting."""
 
     def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray,
-                 returns_when_lost: bool = False) -> None:
+                 returns_when_lost: bool = False, reads_at_knife: bool = False) -> None:
         self.model = model
-        self.controller = ComputedTorqueController(model, params, q_rest, returns_when_lost)
+        self.controller = ComputedTorqueController(model, params, q_rest, returns_when_lost, reads_at_knife)
 
     def command(self, t: float, q: np.ndarray, v: np.ndarray, tick: SupervisorTick,
                 guide_line: np.ndarray | None, stamp: float) -> CuttingCommand:

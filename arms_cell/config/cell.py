@@ -98,6 +98,13 @@ class CellParams(ParamGroup):
         return self._camera_choice(self.cutting_controller.correction_lost, "return")
 
     @property
+    def correction_at_knife(self) -> bool:
+        """Whether the correction reads the guide line at the knife: the geometric line of the
+        level cut shows the valley on both sides of the cutting front; the camera's image line
+        ends at the front, and is read correction_lookahead ahead of the knife."""
+        return self.vision.source == "geometric"
+
+    @property
     def experiment(self) -> int:
         """The paper's experiment these parameters run: 2 with the online correction, else 1."""
         return 2 if self.cutting_controller.online_correction else 1

@@ -58,8 +58,10 @@ class CuttingControllerParams(PoseTaskParams):
     correction_return_time: float = param(0.05, "how long Delta y is held past the horizon before it returns, and "
                                           "the time constant of its return (correction_lost return), s", 1e-3, 10.0)
     max_correction: float = param(0.05, "bound on |Delta y|, m", 0.0, 0.5)
-    correction_lookahead: float = param(0.02, "Delta y is measured this far ahead of the knife in x (or at the "
-                                        "line's last point before there), m", 0.0, 0.2)
+    correction_lookahead: float = param(0.02, "with vision.source camera, Delta y is measured this far ahead of "
+                                        "the knife in x (the geometric line is read at the knife); with either, at "
+                                        "the line's nearest point within this distance where the line does not "
+                                        "reach there, m", 0.0, 0.2)
     correction_shape: bool = param(True, "Delta y adds the valley's shape between the measured point and the knife, "
                                    "from the lines of the last correction_window in which the knife's x was still "
                                    "ahead of the measured point (false: the offset measured ahead is applied as it "

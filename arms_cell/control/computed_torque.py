@@ -6,10 +6,13 @@ The online correction shifts the desired y by Delta y = y_g - y_c (19). ``y_c`` 
 planned y^d at the knife's current x, and y_g as the guide line seen at that x, so that
 the corrected set point y*^d = y^d + Delta y puts the knife on the guide line (reading y_c as
 the knife's own y would only halve the error at steady state). Only the line's points at the
-knife's level (within ``correction_level_band``) count, taken ``correction_lookahead`` ahead of
-the knife: at the knife itself the links have just been cut and the line there is that of the
-opening front, while just ahead it is the intact valley (near the passage's end, the line's last
-point between the two).
+knife's level (within ``correction_level_band``) count. The geometric camera's line of the level
+cut (:func:`arms_cell.vision.guide_line.level_line`) shows the valley on both sides of the cutting
+front, and is read at the knife; the camera's image line ends at the front (the images see the
+top of the intact links, and behind the front that is the next level), and is read
+``correction_lookahead`` ahead of the knife, where it is the intact valley. Either is read at the
+line's nearest point within ``correction_lookahead`` where it does not reach there (the passage's
+ends).
 Each line is carried forward from its image's stamp toward the current time (at most
 ``correction_horizon``), with Delta y's rate and acceleration fed forward
 (:class:`PredictiveCorrection`); Delta y starts from the latest line at the cut's start, and
@@ -205,8 +208,12 @@ class ComputedTorqueController(CartesianComputedTorque):
     params: CuttingControllerParams
 
     def __init__(self, model: ArmModel, params: CuttingControllerParams, q_rest: np.ndarray,
-                 returns_when_lost: bool = False) -> None:
+                 returns_when_lost: bool = False, reads_at_knife: bool = False) -> None:
+        """``returns_when_lost``: Δy returns to the plan where the line is lost, else it is held;
+        ``reads_at_knife``: the line is read at the knife (it shows the valley on both sides of
+        the cutting front), else ``correction_lookahead`` ahead of it."""
         super().__init__(model, params, q_rest)
+        self.reads_at_knife = reads_at_knife
         self.correction = PredictiveCorrection(params.correction_window, params.correction_horizon, params.max_correction,
                                                params.correction_return_time if returns_when_lost else 0.0)
         self.shape = ValleyShape(params.correction_window)
@@ -235,9 +242,10 @@ class ComputedTorqueController(CartesianComputedTorque):
         direction: float = 1.0,
     ) -> CartesianTarget:
         """Eq. (18): y*^d = y^d + Δy, ẏ*^d = ẏ^d + Δẏ, ÿ*^d = ÿ^d + Δÿ at time ``t`` (s), Δ from
-        :class:`PredictiveCorrection`; a line (stamped ``stamp``, s) not seen before is measured
-        ``correction_lookahead`` ahead of the knife in x (``direction``: the sign of its travel),
-        or at the nearest point of its level between the knife and there (the passage's end).
+        :class:`PredictiveCorrection`; a line (stamped ``stamp``, s) not seen before is measured at
+        the knife's x (``reads_at_knife``) or ``correction_lookahead`` ahead of it in x
+        (``direction``: the sign of its travel), or at the nearest point of its level within that
+        distance (the passage's ends).
 
         With ``correction_shape`` the measurement is carried to the knife by :class:`ValleyShape`,
         at the x the knife will have when it follows it (:meth:`knife_x_following`, the line being
@@ -248,7 +256,8 @@ class ComputedTorqueController(CartesianComputedTorque):
             params = self.params
             lookahead, knife_z = params.correction_lookahead, float(target.position[2])
             level_line = guide_line[np.abs(guide_line[:, 2] - knife_z) <= params.correction_level_band]
-            seen = guide_y_at(level_line, float(state.position[0]) + direction * lookahead, reach=lookahead)
+            ahead = 0.0 if self.reads_at_knife else direction * lookahead
+            seen = guide_y_at(level_line, float(state.position[0]) + ahead, reach=lookahead)
             if seen is not None:
                 x_seen, y_guide = seen
                 delta = y_guide - planned_y_at(x_seen)

@@ -19,11 +19,19 @@ def points_of_path(msg: Any) -> np.ndarray | None:
     return np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
 
 
-def points_of_cloud(msg: Any) -> np.ndarray:
-    """(N, 3) points of a float64 x, y, z sensor_msgs/PointCloud2; ValueError for another layout."""
-    if [f.name for f in msg.fields] != ["x", "y", "z"] or msg.point_step != 24:
-        raise ValueError(f"expected a float64 x, y, z cloud, got fields {[f.name for f in msg.fields]}")
-    return np.frombuffer(bytes(msg.data), dtype="<f8").reshape(-1, 3).copy()
+#: The fields of a plain point cloud, and of /sim/link_nodes: every link's two nodes, with
+#: ``intact`` 1.0 for a link neither cut nor broken, else 0.0.
+XYZ_FIELDS = ("x", "y", "z")
+LINK_NODE_FIELDS = ("x", "y", "z", "intact")
+
+
+def points_of_cloud(msg: Any, fields: tuple[str, ...] = XYZ_FIELDS) -> np.ndarray:
+    """(N, F) points of a sensor_msgs/PointCloud2 of the float64 ``fields`` (F of them), in that
+    order; ValueError for another layout."""
+    names = [f.name for f in msg.fields]
+    if names != list(fields) or msg.point_step != 8 * len(fields):
+        raise ValueError(f"expected a float64 {', '.join(fields)} cloud, got fields {names}")
+    return np.frombuffer(bytes(msg.data), dtype="<f8").reshape(-1, len(fields)).copy()
 
 
 def pixels_of_image(msg: Any) -> np.ndarray:

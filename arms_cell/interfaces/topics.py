@@ -25,8 +25,9 @@ GRIPPER_POSE = Topic("/pulling_arm/tool_pose", "geometry_msgs/msg/PoseStamped", 
 WRENCH = Topic("/pulling_arm/wrench", "geometry_msgs/msg/WrenchStamped", "1 kHz",
                "force the pulling tool exerts on the meat (the cell's force sensor), N")
 LINK_NODES = Topic("/sim/link_nodes", "sensor_msgs/msg/PointCloud2", "camera rate",
-                   "nodes of the intact links, in pairs, float64 x y z: the geometric camera's input, and with "
-                   "vision.source camera the truth its image line is measured against")
+                   "the nodes of every link, in pairs, float64 x y z intact (1 for a link neither cut nor broken, "
+                   "else 0): the geometric camera's input, and with vision.source camera the truth its image line "
+                   "is measured against")
 LINK_MARKERS = Topic("/sim/link_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",
                      "links (green intact, red cut) and the knife, for RViz/Foxglove")
 MEAT_MARKERS = Topic("/sim/meat_markers", "visualization_msgs/msg/MarkerArray", "10 Hz",

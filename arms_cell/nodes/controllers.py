@@ -79,7 +79,7 @@ class CuttingControllerNode(ArmControllerNode):
     def __init__(self) -> None:
         super().__init__("cutting_controller", "cutting_arm")
         self.task = CuttingArmTask(self.model, self.params.cutting_controller, self.q_rest,
-                                   self.params.correction_returns)
+                                   self.params.correction_returns, self.params.correction_at_knife)
         self.lines = GuideLineInbox(camera_schedule(self.params))
         self.outputs = CuttingPublications(self.dt)
         self.pubs = {topic.name: self.publisher(topic)

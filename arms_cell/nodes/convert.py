@@ -23,7 +23,8 @@ from arms_cell_interfaces.msg import GroundTruth as GroundTruthMessage
 from arms_cell_interfaces.msg import KnifeMotion, SupervisorDecision
 
 from arms_cell.control.motion import LinearMove
-from arms_cell.interfaces.arrays import IMAGE_ENCODINGS, pixels_of_image, points_of_cloud, points_of_path  # noqa: F401
+from arms_cell.interfaces.arrays import (IMAGE_ENCODINGS, XYZ_FIELDS, pixels_of_image, points_of_cloud,  # noqa: F401
+                                         points_of_path)
 from arms_cell.interfaces.ground_truth import GroundTruth
 from arms_cell.interfaces.stamps import NS_PER_S, ns_of_step
 from arms_cell.model.camera import PinholeCamera
@@ -108,14 +109,13 @@ def path(stamp: Time, points: np.ndarray | None) -> Path:
     return msg
 
 
-_XYZ64 = [PointField(name=n, offset=8 * i, datatype=PointField.FLOAT64, count=1) for i, n in enumerate("xyz")]
-
-
-def point_cloud(stamp: Time, points: np.ndarray) -> PointCloud2:
-    """An unorganised float64 x, y, z cloud (exact coordinates)."""
+def point_cloud(stamp: Time, points: np.ndarray, fields: tuple[str, ...] = XYZ_FIELDS) -> PointCloud2:
+    """An unorganised cloud of (N, F) points, each of the F float64 ``fields`` (exact values)."""
     data = np.ascontiguousarray(points, dtype="<f8")
-    return PointCloud2(header=header(stamp), height=1, width=data.shape[0], fields=_XYZ64, is_bigendian=False,
-                       point_step=24, row_step=24 * data.shape[0], data=data.tobytes(), is_dense=True)
+    layout = [PointField(name=name, offset=8 * i, datatype=PointField.FLOAT64, count=1) for i, name in enumerate(fields)]
+    step = 8 * len(fields)
+    return PointCloud2(header=header(stamp), height=1, width=data.shape[0], fields=layout, is_bigendian=False,
+                       point_step=step, row_step=step * data.shape[0], data=data.tobytes(), is_dense=True)
 
 
 def image(stamp: Time, frame: str, pixels: np.ndarray) -> Image:

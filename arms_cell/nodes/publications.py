@@ -21,6 +21,7 @@ from arms_cell.cell.tasks import CuttingCommand
 from arms_cell.cell.timing import camera_schedule
 from arms_cell.config.cell import CellParams
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.arrays import LINK_NODE_FIELDS
 from arms_cell.model.frames import WORLD_FRAME, ArmFrames, FrameTransform
 from arms_cell.nodes import convert
 from arms_cell.supervisor.passages import Phase, Supervisor
@@ -118,7 +119,7 @@ class SimPublications:
         yield topics.WRENCH.name, convert.wrench_stamped(stamp, scene.wrench)
         yield topics.GROUND_TRUTH.name, convert.ground_truth(stamp, scene.ground_truth())
         if self.schedule.due(k):
-            yield topics.LINK_NODES.name, convert.point_cloud(stamp, scene.tissue.intact_link_nodes())
+            yield topics.LINK_NODES.name, convert.point_cloud(stamp, scene.tissue.link_node_cloud(), LINK_NODE_FIELDS)
             if self.camera is not None:
                 rgb, depth = render()
                 yield topics.COLOR_IMAGE.name, convert.image(stamp, self.optical_frame, rgb)

@@ -1,6 +1,8 @@
-"""``vision``: the simulated camera. Turns each snapshot of the intact links' nodes (sent by
-the sim at the camera rate) into the guide line, /vision/guide_line (nav_msgs/Path, world
-frame, ordered by x; an empty path when no line can be seen), stamped like the snapshot.
+"""``vision``: the simulated camera. Turns each snapshot of the links' nodes (sent by the sim at
+the camera rate, /sim/link_nodes) into the guide line, /vision/guide_line (nav_msgs/Path, world
+frame, ordered by x; an empty path when no line can be seen), stamped like the snapshot: the top
+of the intact links' surface, or, while a passage is cut, the line of its level (the links'
+midpoints, intact or cut, on both sides of the cutting front).
 With ``vision.source: camera`` the line is extracted instead from the eye-in-hand camera's
 colour and depth images, back-projected from the camera's pose given by the camera arm's
 kinematics at the image's step (its joint states).
@@ -19,6 +21,7 @@ from sensor_msgs.msg import Image, JointState, PointCloud2
 from arms_cell.cell.timing import StepHistory, camera_schedule
 from arms_cell.model.arms import load_arm
 from arms_cell.interfaces import topics
+from arms_cell.interfaces.arrays import LINK_NODE_FIELDS
 from arms_cell.interfaces.stamps import step_of_stamp
 from arms_cell.nodes import convert
 from arms_cell.nodes.base import DrainingNode, follow_supervisor, run_node
@@ -52,7 +55,7 @@ class VisionNode(DrainingNode):
     def on_nodes(self, msg: PointCloud2) -> None:
         step = step_of_stamp(msg.header.stamp, self.dt)
         try:
-            self.snapshots.add(step, convert.points_of_cloud(msg))
+            self.snapshots.add(step, convert.points_of_cloud(msg, LINK_NODE_FIELDS))
         except ValueError as exc:
             self.get_logger().warning(f"ignored link nodes: {exc}", throttle_duration_sec=1.0)
             return
@@ -90,9 +93,10 @@ class VisionNode(DrainingNode):
         return self.missing(self.pending[0])[-1:] if self.pending else [self.frame_input]
 
     def capture(self, step: int) -> np.ndarray | None:
-        ceiling = self.decisions.used_at(step).viewing_depth
+        decision = self.decisions.used_at(step)
+        ceiling = decision.viewing_depth
         if not self.from_images:
-            return self.camera.capture_links(step * self.dt, self.snapshots.get(step), ceiling)
+            return self.camera.capture_links(step * self.dt, self.snapshots.get(step), ceiling, decision.cut_depth)
         rotation, position = self.camera_poses.get(step)
         return self.camera.capture_image(step * self.dt, self.images["color"].get(step),
                                          self.images["depth"].get(step), rotation, position, ceiling)

@@ -289,9 +289,11 @@ class TissueModel(ABC):
         """(L,) bool: links neither cut nor broken."""
         return self._intact.copy()
 
-    def intact_link_nodes(self) -> np.ndarray:
-        """(2 L_intact, 3) positions of the nodes of the intact links (the camera's raw input), m."""
-        return self.link_endpoints()[self._intact].reshape(-1, 3)
+    def link_node_cloud(self) -> np.ndarray:
+        """(2 L, 4) [x, y, z (m), intact (1.0, else 0.0)] of both nodes of every link, in pairs
+        (the geometric camera's raw input, /sim/link_nodes)."""
+        intact = np.repeat(self._intact.astype(float), 2)
+        return np.column_stack([self.link_endpoints().reshape(-1, 3), intact])
 
     @property
     def link_tension(self) -> np.ndarray:

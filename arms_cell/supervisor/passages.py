@@ -5,7 +5,8 @@ fit it (7) (to its points at the passage's level, :meth:`Supervisor.level_points
 above its start at the approach height; DESCEND to the passage depth, then fit the passage
 again to the latest line, so that the cut starts from the valley as it is then (with or
 without the online correction); CUT along the fitted curve (the trajectory of §III-B); RETREAT
-straight up to the retreat height, out of the meat but below the approach height (above the
+up to the retreat height along the cutting surface's lean (to the first passage's curve at the
+far end, :meth:`Supervisor.top_y_at`), out of the meat but below the approach height (above the
 passage's far end the cutting arm is at the edge of its workspace: with the knife down, its
 joint 6 reaches its limit near the approach height), and then, with ``retreat_to_start``, back
 above the passage's start at the approach height, so that the cutting arm is out of the
@@ -150,6 +151,13 @@ class Supervisor:
         )
         self._enter(phase, t, move)
 
+    def top_y_at(self, x: float) -> float:
+        """y (m) at ``x`` of the first passage's curve (7), the valley at the top: a retreat lifting
+        the knife to it from a deeper passage's end follows the cutting surface's lean out of the
+        valley (straight up, it would cross the upper part of the face that leans over the knife,
+        into the muscle)."""
+        return float(np.polynomial.polynomial.polyval(x, self.passages[0].coeffs))
+
     def depth_of(self, passage: int) -> float:
         """Nominal depth of 1-based passage ``passage`` (the last depth repeats)."""
         return self.params.depth_of(passage)
@@ -227,7 +235,7 @@ class Supervisor:
             record.t_end = t
             record.links_after = links_intact
             end = self.planned.end
-            lift = np.array([end[0], end[1], self.params.retreat_height])
+            lift = np.array([end[0], self.top_y_at(end[0]), self.params.retreat_height])
             self._move(t, Phase.RETREAT, lift, self.segment.sample(t).rotation)
             self._back_at_start = not self.retreat_to_start
         elif phase is Phase.RETREAT and segment_done and not self._back_at_start:

@@ -58,6 +58,12 @@ class SupervisorTick:
         return self.depth if self.passage > 0 else None
 
     @property
+    def cut_depth(self) -> float | None:
+        """The depth of the passage being cut (m; None outside the cut): the level the geometric
+        camera's line follows then (:meth:`arms_cell.vision.camera.Camera.capture_links`)."""
+        return self.depth if self.phase is Phase.CUT else None
+
+    @property
     def finished(self) -> bool:
         """The run is over (separated, or failed)."""
         return self.phase in (Phase.DONE, Phase.FAILED)

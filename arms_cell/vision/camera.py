@@ -1,5 +1,6 @@
-"""Simulated camera: reports the guide line at a fixed rate, either read off the intact links'
-nodes with seeded Gaussian noise (the paper's equivalent visual primitive) or extracted from
+"""Simulated camera: reports the guide line at a fixed rate, either read off the links' nodes
+with seeded Gaussian noise (the paper's equivalent visual primitive: the top of the intact links'
+surface; during a cut, the line of the level being cut, :func:`level_line`) or extracted from
 the eye-in-hand camera's colour and depth images (:mod:`arms_cell.vision.image_line`)."""
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from arms_cell.config.camera import CameraParams
 from arms_cell.model.camera import PinholeCamera
-from arms_cell.vision.guide_line import GuideLineSampling, GuideLineUnavailable, cutting_surface, link_midpoints
+from arms_cell.vision.guide_line import (GuideLineSampling, GuideLineUnavailable, cutting_surface, intact_nodes,
+                                         level_line, link_midpoints)
 from arms_cell.vision.image_line import guide_line_from_image
 
 
@@ -67,22 +69,41 @@ class Camera:
             line = surface.top_line(sampling, ceiling)
         else:
             line = surface.line_at_depth(depth, sampling)
+        return self._seen(line)
+
+    def _seen(self, line: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``line`` with N(0, noise_sigma²) on every coordinate, ordered by increasing x."""
         noisy = line + self._noise.normal(0.0, self.params.noise_sigma, size=line.shape)
         return noisy[np.argsort(noisy[:, 0], kind="stable")]
 
-    def capture_links(self, t: float, link_nodes: ArrayLike, ceiling: float | None) -> NDArray[np.float64] | None:
-        """The top line (no higher than ``ceiling``) from the intact links given as node pairs
-        (2L, 3); None when no line can be seen (too few links left)."""
+    def capture_links(self, t: float, link_cloud: ArrayLike, ceiling: float | None,
+                      cut_depth: float | None = None) -> NDArray[np.float64] | None:
+        """The line seen at sim time t (s) from every link's nodes with their state ((2L, 4) x, y,
+        z, intact: /sim/link_nodes): the top line of the intact links (no higher than
+        ``ceiling``), or, while the passage at ``cut_depth`` (m) is cut, that level's line
+        (:func:`level_line`, the top line where the level shows too few links); None when no line
+        can be seen (too few links left)."""
+        cloud = np.asarray(link_cloud, dtype=float)
+        if cut_depth is not None:
+            try:
+                line = level_line(link_midpoints(cloud[:, :3]), cut_depth, self.params.cut_level_band,
+                                  self.sampling.min_points)
+                self._last_frame = self._frame_index(t)
+                return self._seen(line)
+            except GuideLineUnavailable:
+                pass
         try:
-            return self.capture(t, link_midpoints(link_nodes), ceiling=ceiling)
+            return self.capture(t, link_midpoints(intact_nodes(cloud)), ceiling=ceiling)
         except GuideLineUnavailable:
             return None
 
-    def true_line(self, link_nodes: ArrayLike, ceiling: float | None) -> NDArray[np.float64] | None:
-        """The noise-free top line (no higher than ``ceiling``) of the intact links given as node
-        pairs (2L, 3): the truth a seen line is measured against; None when there is none."""
+    def true_line(self, link_cloud: ArrayLike, ceiling: float | None) -> NDArray[np.float64] | None:
+        """The noise-free top line (no higher than ``ceiling``) of the intact links of ``link_cloud``
+        ((2L, 4) as in :meth:`capture_links`): the truth an image line is measured against; None
+        when there is none."""
         try:
-            return cutting_surface(link_midpoints(link_nodes)).top_line(self.sampling, ceiling)
+            return cutting_surface(link_midpoints(intact_nodes(np.asarray(link_cloud, dtype=float)))).top_line(
+                self.sampling, ceiling)
         except GuideLineUnavailable:
             return None
 

@@ -279,6 +279,29 @@ def lateral_errors(line: ArrayLike, reference: ArrayLike, level_band: float = 0.
     return np.abs(line[:, 1] - np.interp(line[:, 0], reference[:, 0], reference[:, 1]))
 
 
+def intact_nodes(link_cloud: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(2 L_intact, 3) nodes of the intact links of a (2L, 4) cloud of node pairs [x, y, z,
+    intact] (/sim/link_nodes: intact 1.0 for a link neither cut nor broken, else 0.0)."""
+    if link_cloud.ndim != 2 or link_cloud.shape[1] != 4:
+        raise GuideLineUnavailable(0, 3, f"link nodes must be (2L, 4) x, y, z, intact, got shape {link_cloud.shape}")
+    return link_cloud[link_cloud[:, 3] > 0.5, :3]
+
+
+def level_line(midpoints: ArrayLike, depth: float, band: float, min_points: int) -> NDArray[np.float64]:
+    """The line of the level being cut: the link midpoints ((L, 3), m) within ``band`` (m) of the
+    passage's ``depth``, intact or not, ordered by x.
+
+    While a level is cut, the top of the intact surface ends at the cutting front (behind it,
+    the next level's links are the highest intact ones); the cut links' nodes still lie on the
+    two faces they joined, so their midpoints give the valley's midline behind the front too,
+    at the same level: the line the knife is judged against. GuideLineUnavailable if fewer than
+    ``min_points`` lie in the band.
+    """
+    points = np.asarray(midpoints, dtype=float)
+    level = _enough_points(points[np.abs(points[:, 2] - depth) <= band], min_points, f"within {band} m of z = {depth} m")
+    return level[np.argsort(level[:, 0], kind="stable")]
+
+
 def link_midpoints(link_nodes: ArrayLike) -> NDArray[np.float64]:
     """Midpoints (L, 3) of links given as node pairs (2L, 3): rows 2i and 2i+1 are link i's.
 
