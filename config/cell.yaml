@@ -136,7 +136,7 @@
       correction_return_time: 0.05
       # bound on |Delta y|, m (number in [0, 0.5])
       max_correction: 0.05
-      # Delta y is measured at the knife where the line's level spans this far behind it to it (the geometric line of the level cut), else this far ahead of the knife in x (or at the line's last point before there), m (number in [0, 0.2])
+      # with vision.source camera, Delta y is measured this far ahead of the knife in x (the geometric line is read at the knife); with either, at the line's nearest point within this distance where the line does not reach there, m (number in [0, 0.2])
       correction_lookahead: 0.02
       # Delta y adds the valley's shape between the measured point and the knife, from the lines of the last correction_window in which the knife's x was still ahead of the measured point (false: the offset measured ahead is applied as it is at the knife) (bool)
       correction_shape: true
@@ -225,7 +225,7 @@
       fit_level_band: 0.005
       # passage runs this far beyond the line's ends (in x), m (number in [0, 0.1])
       end_margin: 0.006
-      # after a cut the knife goes straight up (up, the paper's retreat), or up and then back above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of the valley before the next line is taken); auto: to_start with vision.source camera, else up (string one of ['auto', 'up', 'to_start'])
+      # after a cut the knife goes up out of the valley, along the cutting surface's lean to the first passage's curve (up), or up and then back above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of the valley before the next line is taken); auto: to_start with vision.source camera, else up (string one of ['auto', 'up', 'to_start'])
       retreat: auto
       # each passage runs over its own guide line's extent in x (line), or over the widest extent of the lines of the passages so far (widest: the eye-in-hand camera does not see the deep levels' ends, hidden under the muscles' leaning faces, though the valley is as long as at the top); auto: widest with vision.source camera, else line (string one of ['auto', 'line', 'widest'])
       passage_span: auto

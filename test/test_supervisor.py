@@ -222,7 +222,7 @@ def test_retreat_to_start_goes_up_then_back_above_the_passage_start_before_acqui
                                          zip([s for s in segments if s.phase is Phase.CUT], per_passage)):
         end, start = cut.motion.end, cut.motion.start
         assert record.x_start == pytest.approx(start[0]) and record.x_end == pytest.approx(end[0])
-        # straight up from the end of the cut: same x, y, only z changes
+        # up from the end of the cut to the first passage's curve (one line at every depth here: only z changes)
         np.testing.assert_allclose(up.motion.p0, end, atol=1e-9)
         np.testing.assert_allclose(up.motion.p1, [end[0], end[1], lift], atol=1e-12)
         # then across and up to the approach height, to above the passage's start
@@ -238,8 +238,8 @@ def test_retreat_to_start_goes_up_then_back_above_the_passage_start_before_acqui
 
 
 def test_retreat_up_by_default_ends_above_the_passage_end_out_of_the_meat() -> None:
-    """Straight up to the retreat height: above every passage depth, below the approach height
-    (which the next approach rises to, above its own start)."""
+    """Up to the retreat height (straight up where every depth sees one line): above every passage
+    depth, below the approach height (which the next approach rises to, above its own start)."""
     supervisor = make()
     assert supervisor.retreat_to_start is False
     segments = segments_of(supervisor, [4, 3, 3])

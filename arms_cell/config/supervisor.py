@@ -29,7 +29,8 @@ class SupervisorParams(ParamGroup):
                                   "are); 0: to every point, m",
                                   0.0, 1.0)
     end_margin: float = param(0.006, "passage runs this far beyond the line's ends (in x), m", 0.0, 0.1)
-    retreat: str = param("auto", "after a cut the knife goes straight up (up, the paper's retreat), or up and then back "
+    retreat: str = param("auto", "after a cut the knife goes up out of the valley, along the cutting surface's lean to "
+                         "the first passage's curve (up), or up and then back "
                          "above the passage's start (to_start: the cutting arm leaves the eye-in-hand camera's view of "
                          "the valley before the next line is taken); auto: to_start with vision.source camera, else up",
                          choices=("auto", "up", "to_start"))

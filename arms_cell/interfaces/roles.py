@@ -153,7 +153,8 @@ SIM = Role(
             Service(topics.PAUSE_SERVICE, "std_srvs/srv/SetBool")))
 
 VISION = Role(
-    "vision", "Turns each camera frame into the guide line seen, at the depth of the current passage.",
+    "vision", "Turns each camera frame into the guide line seen, at the depth of the current passage (with the "
+              "geometric source, during a cut, the line of the level being cut, on both sides of the front).",
     (_SIM_TIME, Use(topics.LINK_NODES, GEOMETRIC),
      *(Use(topic, CAMERA) for topic in (topics.COLOR_IMAGE, topics.DEPTH_IMAGE, topics.CAMERA_JOINTS)), _DECISION),
     (Use(topics.GUIDE_LINE), Use(topics.GUIDE_LINE_MARKER)),
