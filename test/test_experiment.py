@@ -69,9 +69,10 @@ def assert_table_ii_claims(summary: dict) -> None:
 @pytest.mark.slow
 def test_experiment_2_tracks_the_moving_guide_line_and_holds_the_pull_on_every_passage(experiment_2) -> None:
     assert_table_ii_claims(experiment_2)
-    # the valley's shape carried to the knife: half a millimetre RMS on passages 1-4 (measured
-    # 0.40-0.45 mm; passage 5, where the last links hold little, 0.62 mm)
-    assert all(p["tracking_error_rms_m"] < 0.5e-3 for p in experiment_2["passages"][:4]), experiment_2["passages"]
+    # the level cut seen on both sides of the cutting front and read at the knife: under half a
+    # millimetre RMS on every passage (measured 0.17-0.23 mm on passages 1-4; passage 5, where the
+    # last links hold little, 0.47 mm)
+    assert all(p["tracking_error_rms_m"] < 0.5e-3 for p in experiment_2["passages"]), experiment_2["passages"]
 
 
 @pytest.mark.slow
@@ -87,7 +88,7 @@ def test_the_claims_hold_at_the_configuration_for_watching_live() -> None:
 @pytest.mark.slow
 def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_2) -> None:
     """The paper's baseline (the line fitted at the end of each descent, not corrected) tracks
-    worse than experiment 2 on every passage (measured: 1.8–2.3 times the RMS)."""
+    worse than experiment 2 on every passage (measured: 2.2–5.8 times the RMS)."""
     experiment_1 = InProcessCell(load_cell_params(experiment=1)).run()
     assert experiment_1["outcome"] == "separated" and not experiment_1["online_correction"]
     assert len(experiment_1["passages"]) == len(experiment_2["passages"])
@@ -98,17 +99,19 @@ def test_experiment_1_is_clearly_worse_without_the_online_correction(experiment_
 @pytest.mark.slow
 def test_with_the_camera_experiment_2_stays_under_a_millimetre_and_clearly_better_than_experiment_1() -> None:
     """With the guide line from the eye-in-hand camera's images, the correction that returns to
-    the plan where the line is lost keeps experiment 2 under 1 mm RMS on every passage (measured
-    0.41-0.69 mm) and experiment 1 worse on every passage (measured 1.35-1.67 times the RMS)."""
+    the plan where the line is lost keeps experiment 2 under 1 mm RMS and 2 mm max on every passage
+    (measured 0.42-0.69 mm, max 0.83-1.95 mm) and experiment 1 at least 1.3 times worse on every
+    passage (measured 1.40-1.67 times the RMS)."""
     camera = ["vision.source=camera"]
     corrected = InProcessCell(load_cell_params(assignments=camera, experiment=2)).run()
     baseline = InProcessCell(load_cell_params(assignments=camera, experiment=1)).run()
     for summary in (corrected, baseline):
         assert summary["outcome"] == "separated" and summary["muscle_damage"] == 0, summary["outcome"]
         assert [p["links_cut"] for p in summary["passages"]] == [16] * 5
-    assert all(p["tracking_error_rms_m"] < 1e-3 for p in corrected["passages"]), corrected["passages"]
+    assert all(p["tracking_error_rms_m"] < 1e-3 and p["tracking_error_max_m"] < 2e-3
+               for p in corrected["passages"]), corrected["passages"]
     for without, with_correction in zip(baseline["passages"], corrected["passages"]):
-        assert without["tracking_error_rms_m"] > 1.25 * with_correction["tracking_error_rms_m"], (without, with_correction)
+        assert without["tracking_error_rms_m"] > 1.3 * with_correction["tracking_error_rms_m"], (without, with_correction)
 
 
 @pytest.mark.slow

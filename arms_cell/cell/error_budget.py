@@ -14,7 +14,8 @@ the planned line at the knife since the passage was planned (its *offset*):
 
 (in experiment 1, Δy = 0: the set point's error is the offset, the valley's own motion).
 And, with the correction on, the set point's part splits again at the point the correction
-measures, x_a = x_k + L along the travel (L = ``correction_lookahead``):
+measures, x_a = x_k + L along the travel (L = ``correction_lookahead`` with the camera's image
+line, read ahead of the knife; L = 0 with the geometric line of the level cut, read at the knife):
 
     y^d(x_k) + Δy − y_v(x_k) = [(y_v − y^d)(x_a) − (y_v − y^d)(x_k)]   shape: the valley's offset
                                                                         from the plan is not the
@@ -104,7 +105,7 @@ class ErrorBudget:
         if not params.online_correction:
             return
         lookahead = params.correction_lookahead
-        x_a = x_k + motion.direction * lookahead
+        x_a = x_k + motion.direction * (0.0 if cell.params.correction_at_knife else lookahead)
         valley_a = midline_at(*faces, x_a)
         if valley_a is not None:
             offset_a = valley_a - motion.planned_y_at(x_a)

@@ -137,8 +137,8 @@ def guide_y_at(guide_line: np.ndarray, x: float, z: float | None = None, band: f
 class ValleyShape:
     """The valley's offset from the planned line between two x, from the lines seen earlier.
 
-    A line j (stamped t_j, measured at x_j: the point ``correction_lookahead`` ahead of the knife
-    when it came) still saw, ahead of x_j, the valley where the knife is now. With
+    A line j (stamped t_j, measured at x_j: the knife's x when it came, or ``correction_lookahead``
+    ahead of it) still saw, ahead of x_j, the valley where the knife is now. With
     δ_j(x) = y_g,j(x) − y^d(x) the offset of line j from the plan (its points at the knife's level),
     the shape between the point measured now x_m and the knife's x_k is
 
