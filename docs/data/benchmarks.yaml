@@ -70,10 +70,10 @@ orphaned_cell:
 correction_bound:
   measured: 2026-12-24
   command: python benchmarks/correction_bound.py [--set ...]
-  how: "experiment 2 in one process, geometric line; each new line's measurement replaced by the true valley's offset from the plan at the knife, read when the line arrives (a bound: no latency, no noise), or by the midline of the knife's level's links, intact or cut, as seen in the line's frame with the camera's noise"
-  columns: [cell, "the cell's correction: RMS per passage (mm)", max per passage (mm), "the true valley at the knife: RMS per passage (mm)", max per passage (mm), "the level's links seen: RMS per passage (mm)", max per passage (mm)]
+  how: "experiment 2 in one process, geometric line; the bound replaces each new line's measurement by the true valley's offset from the plan at the knife, read when the line arrives: no latency, no noise"
+  columns: [cell, "the cell's correction: RMS per passage (mm)", max per passage (mm), "the true valley at the knife: RMS per passage (mm)", max per passage (mm)]
   rows:
-    - [the defaults, 0.45/0.45/0.42/0.40/0.60, 1.40/1.47/1.27/1.15/1.52, 0.13/0.12/0.11/0.12/0.31, 1.01/0.89/0.65/0.60/1.07, 0.21/0.18/0.24/0.24/0.51, 0.52/0.51/0.62/0.46/1.49]
-    - ["soft (`tissue.material.young_modulus=25000`)", 0.76/0.84/0.67/0.81/2.13, 2.15/2.26/1.67/1.83/5.44, 0.22/0.27/0.26/0.27/1.02, 1.42/1.61/1.16/1.41/3.91, 0.33/0.41/0.45/0.44/2.06, 0.96/1.03/0.97/1.00/5.13]
-    - ["pull140 (`pulling_controller.desired_force=140`)", 0.67/0.67/0.58/0.64/1.01, 1.87/1.91/1.39/1.49/2.25, 0.18/0.16/0.18/0.19/0.47, 1.30/0.79/0.89/1.05/1.80, 0.27/0.33/0.37/0.33/0.90, 0.74/0.85/0.84/0.75/2.17]
-    - ["sparse (`tissue.aponeurosis.stride_x=2`)", 0.92/0.73/0.86/0.59/0.46, 2.46/2.22/2.32/1.57/1.35, 0.19/0.14/0.13/0.13/0.23, 1.69/1.16/1.09/0.88/1.23, 0.21/0.20/0.18/0.24/0.44, 0.95/0.61/0.57/0.61/1.33]
+    - [the defaults, 0.17/0.21/0.23/0.20/0.47, 0.44/0.54/0.51/0.43/1.19, 0.09/0.10/0.11/0.11/0.32, 0.33/0.40/0.41/0.37/1.14]
+    - ["soft (`tissue.material.young_modulus=25000`)", 0.27/0.42/0.43/0.44/2.03, 0.82/1.14/1.02/0.95/4.78, 0.18/0.24/0.25/0.23/1.04, 0.77/0.93/1.12/1.01/4.01]
+    - ["pull140 (`pulling_controller.desired_force=140`)", 0.22/0.34/0.33/0.33/0.88, 0.64/0.87/0.77/0.73/2.08, 0.14/0.16/0.17/0.17/0.48, 0.55/0.69/0.72/0.64/1.87]
+    - ["sparse (`tissue.aponeurosis.stride_x=2`)", 0.17/0.21/0.23/0.24/0.40, 0.59/0.55/0.57/0.67/1.27, 0.10/0.09/0.10/0.11/0.27, 0.63/0.51/0.54/0.48/1.24]
