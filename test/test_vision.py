@@ -249,5 +249,6 @@ def test_a_level_with_too_few_links_gives_the_top_line_and_a_bad_cloud_is_named(
     assert len(between_levels) == CameraParams().samples
     with pytest.raises(GuideLineUnavailable, match=r"\(2L, 4\) x, y, z, intact, got shape \(10, 3\)"):
         intact_nodes(np.zeros((10, 3)))
+    assert camera.capture_links(0.0, np.zeros((10, 3)), 0.31, cut_depth=0.31) is None  # in a cut too
     with pytest.raises(GuideLineUnavailable, match="within 0.001 m of z = 0.305 m"):
         level_line(grid_nodes(), 0.305, 0.001, 5)

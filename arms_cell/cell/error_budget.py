@@ -105,7 +105,7 @@ class ErrorBudget:
         if not params.online_correction:
             return
         lookahead = params.correction_lookahead
-        x_a = x_k + motion.direction * (0.0 if cell.params.correction_at_knife else lookahead)
+        x_a = cell.cutting.controller.reading_x(x_k, motion.direction)
         valley_a = midline_at(*faces, x_a)
         if valley_a is not None:
             offset_a = valley_a - motion.planned_y_at(x_a)

@@ -223,6 +223,11 @@ class ComputedTorqueController(CartesianComputedTorque):
         self.correction.reset()
         self.shape.reset()
 
+    def reading_x(self, x_knife: float, direction: float) -> float:
+        """x (m) at which a new line is read: the knife's x ``x_knife`` (``reads_at_knife``), or
+        ``correction_lookahead`` ahead of it along the travel (``direction``)."""
+        return x_knife + (0.0 if self.reads_at_knife else direction * self.params.correction_lookahead)
+
     def knife_x_following(self, target: CartesianTarget, state: ArmState, age: float, direction: float) -> float:
         """x_k = x + |ẋ^d| (K_d/K_p + age) along the travel (m): where the knife will be when it
         follows a change of its set point made now from a line ``age`` (s) old; the position loop
@@ -256,8 +261,7 @@ class ComputedTorqueController(CartesianComputedTorque):
             params = self.params
             lookahead, knife_z = params.correction_lookahead, float(target.position[2])
             level_line = guide_line[np.abs(guide_line[:, 2] - knife_z) <= params.correction_level_band]
-            ahead = 0.0 if self.reads_at_knife else direction * lookahead
-            seen = guide_y_at(level_line, float(state.position[0]) + ahead, reach=lookahead)
+            seen = guide_y_at(level_line, self.reading_x(float(state.position[0]), direction), reach=lookahead)
             if seen is not None:
                 x_seen, y_guide = seen
                 delta = y_guide - planned_y_at(x_seen)

@@ -84,16 +84,17 @@ class Camera:
         (:func:`level_line`, the top line where the level shows too few links); None when no line
         can be seen (too few links left)."""
         cloud = np.asarray(link_cloud, dtype=float)
-        if cut_depth is not None:
-            try:
-                line = level_line(link_midpoints(cloud[:, :3]), cut_depth, self.params.cut_level_band,
-                                  self.sampling.min_points)
-                self._last_frame = self._frame_index(t)
-                return self._seen(line)
-            except GuideLineUnavailable:
-                pass
         try:
-            return self.capture(t, link_midpoints(intact_nodes(cloud)), ceiling=ceiling)
+            intact = intact_nodes(cloud)  # checks the (2L, 4) layout for either line
+            if cut_depth is not None:
+                try:
+                    line = level_line(link_midpoints(cloud[:, :3]), cut_depth, self.params.cut_level_band,
+                                      self.sampling.min_points)
+                    self._last_frame = self._frame_index(t)
+                    return self._seen(line)
+                except GuideLineUnavailable:
+                    pass  # too few links at the level: the top line
+            return self.capture(t, link_midpoints(intact), ceiling=ceiling)
         except GuideLineUnavailable:
             return None
 
