@@ -241,6 +241,26 @@ def test_during_a_cut_the_line_is_the_levels_links_on_both_sides_of_the_front() 
     assert behind.size and np.all(behind[:, 2] < 0.31 - 0.005)
 
 
+def test_the_level_line_reads_both_faces_at_one_x_where_they_shear_apart() -> None:
+    """Behind the front the faces open and shear along x: link i's node on A's face sits at
+    x_i + 1 cm and its node on B's at x_i − 1 cm, on faces sloping by ±0.6. The line is their
+    midline at each x (exact here: both faces are straight), not the pairs' midpoints, which
+    lie 0.6 × 1 cm = 6 mm off it."""
+    x = np.linspace(0.30, 0.50, 11)
+    face_a = lambda x: 0.20 + 0.6 * (x - 0.40)  # noqa: E731 (m)
+    face_b = lambda x: 0.24 - 0.6 * (x - 0.40)  # noqa: E731
+    a = np.column_stack([x + 0.01, face_a(x + 0.01), np.full_like(x, 0.31)])
+    b = np.column_stack([x - 0.01, face_b(x - 0.01), np.full_like(x, 0.31)])
+    line = level_line(np.stack([a, b], axis=1).reshape(-1, 3), 0.31, 0.005, 5)
+    np.testing.assert_allclose(line[:, 1], 0.5 * (face_a(line[:, 0]) + face_b(line[:, 0])), atol=1e-15)
+    np.testing.assert_allclose(line[[0, -1], 0], [0.31, 0.49])  # where both faces are seen
+    np.testing.assert_allclose(line[:, 2], 0.31)
+    assert np.all(np.diff(line[:, 0]) > 0)
+    pair_midpoints = 0.5 * (a + b)
+    off = pair_midpoints[:, 1] - 0.5 * (face_a(pair_midpoints[:, 0]) + face_b(pair_midpoints[:, 0]))
+    np.testing.assert_allclose(off, 0.006)
+
+
 def test_a_level_with_too_few_links_gives_the_top_line_and_a_bad_cloud_is_named() -> None:
     cut = np.zeros(len(grid_nodes()), dtype=bool)
     camera = Camera(CameraParams(noise_sigma=0.0, cut_level_band=1e-4))
@@ -251,4 +271,6 @@ def test_a_level_with_too_few_links_gives_the_top_line_and_a_bad_cloud_is_named(
         intact_nodes(np.zeros((10, 3)))
     assert camera.capture_links(0.0, np.zeros((10, 3)), 0.31, cut_depth=0.31) is None  # in a cut too
     with pytest.raises(GuideLineUnavailable, match="within 0.001 m of z = 0.305 m"):
-        level_line(grid_nodes(), 0.305, 0.001, 5)
+        level_line(link_cloud(cut)[:, :3], 0.305, 0.001, 5)
+    with pytest.raises(GuideLineUnavailable, match=r"\(2L, 3\) pairs, got shape \(279, 3\)"):
+        level_line(grid_nodes(), 0.31, 0.005, 5)  # midpoints, not node pairs

@@ -24,9 +24,9 @@ class CameraParams(ParamGroup):
                                         "lone link (or links at one x), m: one link gives the valley's place, not "
                                         "its direction, so the piece is flat in y and short (read 1 cm from the link, "
                                         "it missed the curved valley's offset by its slope there)", 1e-4, 0.1)
-    cut_level_band: float = param(0.005, "while a passage is cut, the geometric line is the midpoints of the "
-                                  "links, intact or cut, within this height of its depth (the level cut, on both "
-                                  "sides of the cutting front), m", 1e-4, 0.1)
+    cut_level_band: float = param(0.005, "while a passage is cut, the geometric line is the midline between "
+                                  "the two faces' nodes of the links, intact or cut, whose midpoints lie within this "
+                                  "height of its depth (the level cut, on both sides of the cutting front), m", 1e-4, 0.1)
     width: int = param(320, "image width (vision.source camera), pixels", 16, 4096)
     height: int = param(240, "image height (vision.source camera), pixels", 16, 4096)
     fov_y: float = param(60.0, "vertical field of view (vision.source camera), deg", 5.0, 150.0)

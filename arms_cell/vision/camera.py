@@ -88,7 +88,7 @@ class Camera:
             intact = intact_nodes(cloud)  # checks the (2L, 4) layout for either line
             if cut_depth is not None:
                 try:
-                    line = level_line(link_midpoints(cloud[:, :3]), cut_depth, self.params.cut_level_band,
+                    line = level_line(cloud[:, :3], cut_depth, self.params.cut_level_band,
                                       self.sampling.min_points)
                     self._last_frame = self._frame_index(t)
                     return self._seen(line)

@@ -287,30 +287,51 @@ def intact_nodes(link_cloud: NDArray[np.float64]) -> NDArray[np.float64]:
     return link_cloud[link_cloud[:, 3] > 0.5, :3]
 
 
-def level_line(midpoints: ArrayLike, depth: float, band: float, min_points: int) -> NDArray[np.float64]:
-    """The line of the level being cut: the link midpoints ((L, 3), m) within ``band`` (m) of the
-    passage's ``depth``, intact or not, ordered by x.
+def level_line(link_nodes: ArrayLike, depth: float, band: float, min_points: int) -> NDArray[np.float64]:
+    """The valley's midline at the level being cut, from the links ((2L, 3) node pairs, m, as in
+    :func:`link_midpoints`) whose midpoints lie within ``band`` (m) of the passage's ``depth``,
+    intact or not: ordered by x,
+
+        y_v(x) = (y_A(x) + y_B(x)) / 2  (z likewise),
+
+    y_A and y_B the polylines through the level's nodes on muscle A's face and on B's, sampled
+    at every node's x where both faces are seen (the midline is piecewise linear between them).
 
     While a level is cut, the top of the intact surface ends at the cutting front (behind it,
     the next level's links are the highest intact ones); the cut links' nodes still lie on the
-    two faces they joined, so their midpoints give the valley's midline behind the front too,
-    at the same level: the line the knife is judged against. GuideLineUnavailable if fewer than
-    ``min_points`` lie in the band.
+    two faces they joined, so the faces give the valley's midline behind the front too, at the
+    same level: the line the knife is judged against (:mod:`arms_cell.sim.valley`). The faces are
+    read at one x, not a link's two nodes: behind the front the faces shear along x as they
+    open (a link's nodes 2 cm apart in x on the softest tissue), and the midpoint of such a pair
+    lies off the midline where the opening faces slope. GuideLineUnavailable if fewer than
+    ``min_points`` links lie in the band.
     """
-    points = np.asarray(midpoints, dtype=float)
-    level = _enough_points(points[np.abs(points[:, 2] - depth) <= band], min_points, f"within {band} m of z = {depth} m")
-    return level[np.argsort(level[:, 0], kind="stable")]
+    pairs = link_pairs(link_nodes)
+    level = pairs[np.abs(pairs[:, :, 2].mean(axis=1) - depth) <= band]
+    _enough_points(level.mean(axis=1), min_points, f"within {band} m of z = {depth} m")
+    face_a, face_b = (face[np.argsort(face[:, 0], kind="stable")] for face in (level[:, 0], level[:, 1]))
+    lo, hi = max(face_a[0, 0], face_b[0, 0]), min(face_a[-1, 0], face_b[-1, 0])
+    x = np.unique(np.clip(level[:, :, 0], lo, hi))
+    y, z = (0.5 * (np.interp(x, face_a[:, 0], face_a[:, axis]) + np.interp(x, face_b[:, 0], face_b[:, axis]))
+            for axis in (1, 2))
+    return np.column_stack([x, y, z])
+
+
+def link_pairs(link_nodes: ArrayLike) -> NDArray[np.float64]:
+    """(L, 2, 3) links given as node pairs (2L, 3): rows 2i and 2i+1 are link i's nodes on
+    muscle A's face and on B's (/sim/link_nodes' order)."""
+    nodes = np.asarray(link_nodes, dtype=float)
+    if nodes.ndim != 2 or nodes.shape[1] != 3 or nodes.shape[0] % 2:
+        raise GuideLineUnavailable(nodes.shape[0] // 2 if nodes.ndim == 2 else 0, 3,
+                                   f"link nodes must be (2L, 3) pairs, got shape {nodes.shape}")
+    return nodes.reshape(-1, 2, 3)
 
 
 def link_midpoints(link_nodes: ArrayLike) -> NDArray[np.float64]:
-    """Midpoints (L, 3) of links given as node pairs (2L, 3): rows 2i and 2i+1 are link i's.
+    """Midpoints (L, 3) of links given as node pairs (2L, 3) (:func:`link_pairs`).
 
     The two nodes of a link sit on the two muscles' faces, a gap apart at the same (x, z);
     the cutting surface passes between them, so the surface is interpolated through the
     midpoints (interpolating both nodes would give two y values at one (x, z)).
     """
-    nodes = np.asarray(link_nodes, dtype=float)
-    if nodes.ndim != 2 or nodes.shape[1] != 3 or nodes.shape[0] % 2:
-        raise GuideLineUnavailable(nodes.shape[0] // 2 if nodes.ndim == 2 else 0, 3,
-                                   f"link nodes must be (2L, 3) pairs, got shape {nodes.shape}")
-    return nodes.reshape(-1, 2, 3).mean(axis=1)
+    return link_pairs(link_nodes).mean(axis=1)
