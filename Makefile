@@ -63,8 +63,9 @@ $(BUILD_STAMP): $(REQUIREMENTS_STAMP) $(SOURCES) | $(INTERFACES_STAMP)
 run: setup
 	source ./env.sh && cell --experiment 2 --out $(OUT)/experiment_2 --overwrite
 
+# The slowest tests are listed at the end: where the suite's time goes.
 test: setup
-	source ./env.sh && python -m pytest -q test
+	source ./env.sh && python -m pytest -q test --durations=25
 
 # The unit tier: no process, no ROS graph, no soft bodies, no whole-cell run (markers in setup.cfg).
 test-fast: setup

@@ -94,7 +94,7 @@
       column_half_width: 0.012
       # x half-length of the straight piece the guide line is through a lone link (or links at one x), m: one link gives the valley's place, not its direction, so the piece is flat in y and short (read 1 cm from the link, it missed the curved valley's offset by its slope there) (number in [0.0001, 0.1])
       lone_link_half_width: 0.002
-      # while a passage is cut, the geometric line is the midpoints of the links, intact or cut, within this height of its depth (the level cut, on both sides of the cutting front), m (number in [0.0001, 0.1])
+      # while a passage is cut, the geometric line is the midline between the two faces' nodes of the links, intact or cut, whose midpoints lie within this height of its depth (the level cut, on both sides of the cutting front), m (number in [0.0001, 0.1])
       cut_level_band: 0.005
       # image width (vision.source camera), pixels (integer in [16, 4096])
       width: 320

@@ -289,7 +289,7 @@ def intact_nodes(link_cloud: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def level_line(link_nodes: ArrayLike, depth: float, band: float, min_points: int) -> NDArray[np.float64]:
     """The valley's midline at the level being cut, from the links ((2L, 3) node pairs, m, as in
-    :func:`link_midpoints`) whose midpoints lie within ``band`` (m) of the passage's ``depth``,
+    :func:`link_pairs`) whose midpoints lie within ``band`` (m) of the passage's ``depth``,
     intact or not: ordered by x,
 
         y_v(x) = (y_A(x) + y_B(x)) / 2  (z likewise),
@@ -302,13 +302,13 @@ def level_line(link_nodes: ArrayLike, depth: float, band: float, min_points: int
     two faces they joined, so the faces give the valley's midline behind the front too, at the
     same level: the line the knife is judged against (:mod:`arms_cell.sim.valley`). The faces are
     read at one x, not a link's two nodes: behind the front the faces shear along x as they
-    open (a link's nodes 2 cm apart in x on the softest tissue), and the midpoint of such a pair
-    lies off the midline where the opening faces slope. GuideLineUnavailable if fewer than
-    ``min_points`` links lie in the band.
+    open, and the midpoint of such a pair lies off the midline by the faces' slopes times that
+    shear. GuideLineUnavailable if fewer than ``min_points`` links lie in the band.
     """
     pairs = link_pairs(link_nodes)
-    level = pairs[np.abs(pairs[:, :, 2].mean(axis=1) - depth) <= band]
-    _enough_points(level.mean(axis=1), min_points, f"within {band} m of z = {depth} m")
+    seen = np.all(np.isfinite(pairs), axis=(1, 2)) & (np.abs(pairs[:, :, 2].mean(axis=1) - depth) <= band)
+    level = pairs[seen]
+    _enough_points(level[:, 0], min_points, f"within {band} m of z = {depth} m")
     face_a, face_b = (face[np.argsort(face[:, 0], kind="stable")] for face in (level[:, 0], level[:, 1]))
     lo, hi = max(face_a[0, 0], face_b[0, 0]), min(face_a[-1, 0], face_b[-1, 0])
     x = np.unique(np.clip(level[:, :, 0], lo, hi))

@@ -73,7 +73,9 @@ correction_bound:
   how: "experiment 2 in one process, geometric line; the bound replaces each new line's measurement by the true valley's offset from the plan at the knife, read when the line arrives: no latency, no noise"
   columns: [cell, "the cell's correction: RMS per passage (mm)", max per passage (mm), "the true valley at the knife: RMS per passage (mm)", max per passage (mm)]
   rows:
-    - [the defaults, 0.17/0.21/0.23/0.20/0.47, 0.44/0.54/0.51/0.43/1.19, 0.09/0.10/0.11/0.11/0.32, 0.33/0.40/0.41/0.37/1.14]
-    - ["soft (`tissue.material.young_modulus=25000`)", 0.27/0.42/0.43/0.44/2.03, 0.82/1.14/1.02/0.95/4.78, 0.18/0.24/0.25/0.23/1.04, 0.77/0.93/1.12/1.01/4.01]
-    - ["pull140 (`pulling_controller.desired_force=140`)", 0.22/0.34/0.33/0.33/0.88, 0.64/0.87/0.77/0.73/2.08, 0.14/0.16/0.17/0.17/0.48, 0.55/0.69/0.72/0.64/1.87]
-    - ["sparse (`tissue.aponeurosis.stride_x=2`)", 0.17/0.21/0.23/0.24/0.40, 0.59/0.55/0.57/0.67/1.27, 0.10/0.09/0.10/0.11/0.27, 0.63/0.51/0.54/0.48/1.24]
+    - [the defaults, 0.13/0.12/0.16/0.13/0.32, 0.39/0.58/0.46/0.48/0.97, 0.09/0.10/0.11/0.11/0.30, 0.33/0.41/0.41/0.37/1.02]
+    - ["soft (`tissue.material.young_modulus=25000`)", 0.20/0.24/0.27/0.25/1.04, 0.98/1.13/0.89/1.01/4.12, 0.18/0.23/0.24/0.24/1.00, 0.77/0.99/1.06/1.04/3.91]
+    - ["pull140 (`pulling_controller.desired_force=140`)", 0.17/0.19/0.20/0.18/0.48, 0.74/0.76/0.67/0.69/1.51, 0.14/0.15/0.17/0.17/0.47, 0.55/0.68/0.74/0.63/1.72]
+    - ["sparse (`tissue.aponeurosis.stride_x=2`)", 0.15/0.17/0.16/0.18/0.30, 0.65/0.65/0.55/0.58/1.19, 0.10/0.09/0.09/0.11/0.25, 0.63/0.52/0.53/0.49/1.24]
+    - ["soft, a line every period (`camera.rate_hz=1000 camera.latency=0 cutting_controller.correction_window=0.01`)", 0.14/0.19/0.19/0.20/0.85, 0.60/0.99/1.04/0.95/3.46, 0.13/0.17/0.18/0.17/0.79, 0.57/1.01/1.08/0.96/3.49]
+    - ["soft, a line every period and the knife's loop 3.3 times as fast (the same and `cutting_controller.kp_position=10000 cutting_controller.kd_position=200`)", 0.10/0.12/0.13/0.13/0.34, 0.70/1.11/1.23/1.13/2.13, 0.10/0.12/0.13/0.12/0.32, 0.68/1.12/1.20/1.08/2.16]

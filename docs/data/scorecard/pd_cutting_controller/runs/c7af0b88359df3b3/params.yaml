@@ -1,4 +1,4 @@
-# Parameters of the cell run in /tmp/w/pd_card/runs/c7af0b88359df3b3 (every node).
+# Parameters of the cell run in /work/main/docs/data/scorecard/pd_cutting_controller/runs/c7af0b88359df3b3 (every node).
 # cutting_controller is run by "python3 examples/pd_cutting_controller/pd_cutting_controller/node.py"
 /**:
   ros__parameters:
@@ -238,7 +238,7 @@
         contact_erp: 0.9
         settle_time: 1.0
     recorder:
-      output: /tmp/w/pd_card/runs/c7af0b88359df3b3/bag
+      output: /work/main/docs/data/scorecard/pd_cutting_controller/runs/c7af0b88359df3b3/bag
       topics:
       - /clock
       - /cutting_arm/joint_states
@@ -276,5 +276,5 @@
       qos_depth: 10000
       chunk_size: 1048576
       flush_period: 1.0
-      params_file: /tmp/w/pd_card/runs/c7af0b88359df3b3/params.yaml
+      params_file: /work/main/docs/data/scorecard/pd_cutting_controller/runs/c7af0b88359df3b3/params.yaml
     use_sim_time: true
