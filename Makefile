@@ -101,7 +101,7 @@ docs-scorecard: setup
 
 # The committed studies of docs/studies.md, results.md and camera.md, in process on 2 workers
 # (~30 min in all on 2 cores, most of it the camera runs); rerunning resumes; then `make docs`.
-STUDIES := small correction lost_line restraint variations
+STUDIES := small correction lost_line restraint pull_damping variations
 docs-studies: setup
 	source ./env.sh && for study in $(STUDIES); do \
 	    sweep config/sweep_$$study.yaml --out docs/data/study_$$study --workers 2 || exit 1; done

@@ -20,7 +20,8 @@ Every figure in docs/ comes from a file under docs/ and is written between a pai
   and the command that measures it.
 - docs/data/timings.yaml: how long set-up, a run and the tests take, as measured, with dates.
 - a study's output folder (docs/data/study_small, docs/data/study_correction,
-  docs/data/study_lost_line, docs/data/study_restraint, docs/data/study_variations, docs/study_example): its results.csv and plan.json (and for the
+  docs/data/study_lost_line, docs/data/study_restraint, docs/data/study_pull_damping, docs/data/study_variations,
+  docs/study_example): its results.csv and plan.json (and for the
   variations its runs' summaries), checked against what its SPEC plans today.
 - a scorecard's output folder (docs/data/scorecard/<name>): its runs' summaries, re-planned from
   its score.json against config/scorecard.yaml.
@@ -640,6 +641,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "study-correction": study_table(DATA / "study_correction", Path("config") / "sweep_correction.yaml"),
     "study-lost-line": study_table(DATA / "study_lost_line", Path("config") / "sweep_lost_line.yaml"),
     "study-restraint": study_table(DATA / "study_restraint", Path("config") / "sweep_restraint.yaml"),
+    "study-pull-damping": study_table(DATA / "study_pull_damping", Path("config") / "sweep_pull_damping.yaml"),
     "role-contracts": role_contracts,
     "scorecard-cells": scorecard_cells,
     "scorecard-reference": scorecard_table(DATA / "scorecard" / "reference"),

@@ -12,7 +12,7 @@ timings:
     - [experiment --set vision.source=camera, about 100 s, 2026-12-16, alone on a free core]
     - [experiment (one in-process run to separation), 12 s to 13 s, 2026-12-24, "the variations study's geometric runs, two at once on 2 cores (a faster machine than the 2026-12-14 row's)"]
     - [experiment --set vision.source=camera, 78 s to 80 s, 2026-12-24, "two at once on 2 cores"]
-    - [make test, 25 min 23 s, 2026-12-24, "clean clone (.ci/run), 1297 tests; 27 min 30 s with the set-up (the message packages 19.9 s of it), pip's cache warm"]
+    - [make test, 20 min 22 s, 2026-12-24, "clean clone (.ci/run), 1347 tests, quiet machine; 21 min 30 s with the set-up, pip's cache warm; the slowest test (the camera's claims, two camera runs) 1 min 55 s (`make test` lists the 25 slowest)"]
     - [make test, 16 min 31 s, 2026-12-24, "working checkout, quiet machine, 1328 tests"]
     - [make test, 16 min 43 s, 2026-12-24, "clean clone (.ci/run), 1331 tests, quiet machine; 17 min 45 s with the set-up"]
     - [make test-fast, 1 min 37 s to 2 min 4 s, 2026-12-23, "1048 tests (the unit tier), in the working checkout, two runs"]
