@@ -259,6 +259,9 @@ def test_the_level_line_reads_both_faces_at_one_x_where_they_shear_apart() -> No
     lost = np.array([[0.40, np.nan, 0.31], [0.40, 0.22, 0.31]])  # a link with a node not seen
     with_lost = level_line(np.vstack([np.stack([a, b], axis=1).reshape(-1, 3), lost]), 0.31, 0.005, 5)
     np.testing.assert_array_equal(with_lost, line)
+    apart = np.stack([a[:5] + [0.05, 0.0, 0.0], b[:5] - [0.05, 0.0, 0.0]], axis=1).reshape(-1, 3)
+    with pytest.raises(GuideLineUnavailable, match="where both faces are seen at z = 0.31 m"):
+        level_line(apart, 0.31, 0.005, 5)  # five links, but A's face and B's never at one x
     pair_midpoints = 0.5 * (a + b)
     off = pair_midpoints[:, 1] - 0.5 * (face_a(pair_midpoints[:, 0]) + face_b(pair_midpoints[:, 0]))
     np.testing.assert_allclose(off, 0.006)

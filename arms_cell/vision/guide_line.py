@@ -303,7 +303,8 @@ def level_line(link_nodes: ArrayLike, depth: float, band: float, min_points: int
     same level: the line the knife is judged against (:mod:`arms_cell.sim.valley`). The faces are
     read at one x, not a link's two nodes: behind the front the faces shear along x as they
     open, and the midpoint of such a pair lies off the midline by the faces' slopes times that
-    shear. GuideLineUnavailable if fewer than ``min_points`` links lie in the band.
+    shear. GuideLineUnavailable if fewer than ``min_points`` links lie in the band, or the line
+    has fewer points where both faces are seen.
     """
     pairs = link_pairs(link_nodes)
     seen = np.all(np.isfinite(pairs), axis=(1, 2)) & (np.abs(pairs[:, :, 2].mean(axis=1) - depth) <= band)
@@ -314,7 +315,7 @@ def level_line(link_nodes: ArrayLike, depth: float, band: float, min_points: int
     x = np.unique(np.clip(level[:, :, 0], lo, hi))
     y, z = (0.5 * (np.interp(x, face_a[:, 0], face_a[:, axis]) + np.interp(x, face_b[:, 0], face_b[:, axis]))
             for axis in (1, 2))
-    return np.column_stack([x, y, z])
+    return _enough_points(np.column_stack([x, y, z]), min_points, f"where both faces are seen at z = {depth} m")
 
 
 def link_pairs(link_nodes: ArrayLike) -> NDArray[np.float64]:
